@@ -1,0 +1,1 @@
+"""Registered on import by lerobot_hdpl."""
