@@ -1,0 +1,38 @@
+"""Outcome tables of the reproduction (Table I / Table II layout, Wilson intervals)."""
+
+import json
+
+import pytest
+
+from lerobot_hdpl.experiments.tables import ConditionResult, markdown_table, wilson_interval, write_tables
+
+
+def test_wilson_interval_matches_reference_values():
+    # Reference values of the Wilson score interval (z = 1.96).
+    low, high = wilson_interval(5, 10)
+    assert low == pytest.approx(0.2366, abs=1e-3) and high == pytest.approx(0.7634, abs=1e-3)
+    low, high = wilson_interval(0, 10)
+    assert low == 0.0 and high == pytest.approx(0.2775, abs=1e-3)
+    low, high = wilson_interval(50, 50)
+    assert high == pytest.approx(1.0) and low == pytest.approx(0.9287, abs=1e-3)
+
+
+def test_counts_follow_the_paper_columns_and_reject_unknown_outcomes():
+    result = ConditionResult("tomm", "hierarchical_sarnn", "box_22cm",
+                             outcomes=["success", "fail", "force_error", "success"], both_reached=[True, False, True, True])
+    assert result.counts() == {"success": 2, "force_error": 1, "fail": 1}
+    bad = ConditionResult("tomm", "single_sarnn", "box_22cm", outcomes=["fall"])
+    with pytest.raises(ValueError, match="unknown outcome.*fall"):
+        bad.counts()
+
+
+def test_markdown_and_json_put_the_paper_beside_ours(tmp_path):
+    results = [ConditionResult("airec", "single_sarnn", "white", outcomes=["fail"] * 9 + ["success"], both_reached=[False] * 10)]
+    table = markdown_table(results)
+    assert "| single_sarnn | white | 1/10 | 0/10 | 9/10 |" in table
+    assert "0/10 / 0/10 / 10/10" in table  # Table II: single LSTM, white box
+    md_path, json_path = write_tables(results, tmp_path, "table2")
+    row = json.loads(json_path.read_text())[0]
+    assert row["counts"] == {"success": 1, "fall": 0, "fail": 9}
+    assert row["paper_counts"] == {"success": 0, "fall": 0, "fail": 10}
+    assert md_path.read_text() == table
