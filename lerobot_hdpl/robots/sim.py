@@ -1,0 +1,137 @@
+"""The MuJoCo sims as LeRobot robots: what `tomm_sim` and `airec_sim` share.
+
+`send_action` takes the next 10 Hz command and steps the env once; the env applies Eq. 3's
+50 Hz interpolation inside that step (`lerobot_hdpl.control`, the same helper the real robots'
+low-level loop uses). When the env's episode ends, the robot resets it with the next seed
+(`config.seed + episodes done`), so a recording tool that only knows about time, like
+`lerobot-record`, keeps getting observations; `reset_episode()` starts one explicitly (the
+`lerobot-hdpl collect` protocol does that).
+"""
+
+from __future__ import annotations
+
+import logging
+from functools import cached_property
+
+import numpy as np
+from lerobot.robots import Robot
+from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
+
+from lerobot_hdpl.robots import names, sim_registry
+
+logger = logging.getLogger(__name__)
+
+
+class SimBimanualRobot(Robot):
+    """Base of `TommSim` / `AirecSim`; subclasses set `family` and `gym_id`."""
+
+    family: str = ""
+    gym_id: str = ""
+
+    def __init__(self, config):
+        super().__init__(config)
+        self.config = config
+        self.cameras: dict = {}  # rendered by the env, not LeRobot cameras
+        self.env = None
+        self.state_names, self.action_names = names.ROBOT_NAMES[self.family]
+        self.last_obs: dict | None = None
+        self.last_info: dict = {}
+        self.episodes_started = 0
+        self.episode_steps = 0
+        self.episode_done = False
+
+    @cached_property
+    def observation_features(self) -> dict:
+        return names.observation_features(self.family)
+
+    @cached_property
+    def action_features(self) -> dict:
+        return names.action_features(self.family)
+
+    @property
+    def is_connected(self) -> bool:
+        return self.env is not None
+
+    @property
+    def is_calibrated(self) -> bool:
+        return True
+
+    def calibrate(self) -> None:
+        """A sim needs no calibration."""
+
+    def configure(self) -> None:
+        """Nothing to configure."""
+
+    @property
+    def unwrapped(self):
+        return self.env.unwrapped
+
+    @check_if_already_connected
+    def connect(self, calibrate: bool = True) -> None:
+        import gymnasium as gym
+
+        import lerobot_hdpl.envs  # noqa: F401  (registers the gym ids)
+
+        env = gym.make(self.gym_id, task=self.config.task, disable_env_checker=True)
+        u = env.unwrapped
+        if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
+            env.close()
+            raise RuntimeError(
+                f"{self.gym_id} names do not match {self.name}'s features (docs/architecture.md):\n"
+                f"  env state  {list(u.state_names)}\n  robot      {self.state_names}\n"
+                f"  env action {list(u.action_names)}\n  robot      {self.action_names}"
+            )
+        self.env = env
+        self.reset_episode()
+        sim_registry.register(self.id, self)
+        logger.info("%s connected (%s, task %s).", self, self.gym_id, self.config.task)
+
+    def reset_episode(self, seed: int | None = None, options: dict | None = None) -> dict:
+        """Start a new env episode (default seed: config.seed + episodes started so far)."""
+        if seed is None:
+            seed = self.config.seed + self.episodes_started
+        obs, info = self.env.reset(seed=int(seed), options=options)
+        self.episodes_started += 1
+        self.episode_steps = 0
+        self.episode_done = False
+        self.last_obs, self.last_info = obs, dict(info)
+        return obs
+
+    def _to_robot_obs(self, obs: dict) -> dict:
+        state = np.asarray(obs["agent_pos"], dtype=np.float32)
+        out = {n: float(v) for n, v in zip(self.state_names, state, strict=True)}
+        out["left"] = np.asarray(obs["pixels"]["left"], dtype=np.uint8)
+        out["right"] = np.asarray(obs["pixels"]["right"], dtype=np.uint8)
+        return out
+
+    @check_if_not_connected
+    def get_observation(self) -> dict:
+        return self._to_robot_obs(self.last_obs)
+
+    @check_if_not_connected
+    def send_action(self, action: dict) -> dict:
+        command = names.action_to_array(action, self.action_names)
+        obs, _reward, terminated, truncated, info = self.env.step(command)
+        self.episode_steps += 1
+        self.last_obs, self.last_info = obs, dict(info)
+        if terminated or truncated:
+            self.episode_done = True
+            self.final_info = dict(info)
+            logger.info("%s episode ended after %d steps: %s", self, self.episode_steps, info.get("outcome"))
+            if self.config.auto_reset:  # the next observation is the next episode's first
+                self.reset_episode()
+        return {n: float(v) for n, v in zip(self.action_names, command, strict=True)}
+
+    def expert_action(self) -> dict:
+        """The scripted demonstrator's next command for the current episode, named."""
+        if self.episode_done:
+            raise RuntimeError("the episode has ended; call reset_episode() (or set auto_reset=True)")
+        q = np.asarray(self.unwrapped.expert_action(), dtype=np.float32)
+        return {n: float(v) for n, v in zip(self.action_names, q, strict=True)}
+
+    @check_if_not_connected
+    def disconnect(self) -> None:
+        sim_registry.unregister(self.id, self)
+        self.env.close()
+        self.env = None
+        logger.info("%s disconnected.", self)
