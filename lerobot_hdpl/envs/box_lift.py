@@ -1,0 +1,321 @@
+"""The generic bimanual box-lifting Gymnasium env; a `SimRobot` (description.py) makes it TOMM or AIREC.
+
+One `step(action)` is one 10 Hz policy step: the action is the next command; the low level moves from
+the previous command to it by Eq. 3 at 50 Hz (`lerobot_hdpl.control.interpolation_waypoints`), each
+50 Hz target being turned into actuator targets by the robot (`SimRobot.apply_command`), with
+`PHYSICS_STEPS_PER_TICK` MuJoCo steps of 2 ms below each tick. The hand forces are checked against the
+robot's limit at every 50 Hz tick, like a real low-level controller. The head camera is rendered once
+per step and cropped into the left and right 64x64 images.
+
+Bad input: an action of the wrong shape, or with NaN / inf, raises ValueError naming the problem; a
+finite action outside the action space is clamped element-wise into [action_low, action_high] (the
+documented workspace / joint-limit rule of each robot), and `info["action_clamped"]` says so.
+"""
+
+from __future__ import annotations
+
+import lerobot_hdpl._headless as _headless
+
+_headless.choose_mujoco_gl()
+
+import gymnasium as gym  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lerobot_hdpl.control import LOW_LEVEL_RATE_HZ, interpolation_waypoints  # noqa: E402
+from lerobot_hdpl.envs.description import ASSETS_DIR, BoxCondition, Expert, SimRobot  # noqa: E402
+from lerobot_hdpl.envs.task import RUNAWAY_SPEED, RUNNING, EpisodeMonitor  # noqa: E402
+
+IMAGE_SIZE = 64
+"""Height and width of each side's image (paper: 64x64x3 per side)."""
+PHYSICS_TIMESTEP_S = 0.002
+PHYSICS_STEPS_PER_TICK = int(round(1.0 / LOW_LEVEL_RATE_HZ / PHYSICS_TIMESTEP_S))
+"""MuJoCo steps per 50 Hz low-level tick (10 x 2 ms)."""
+DEFAULT_POSITION_JITTER_M = 0.005
+"""Box placement noise (uniform, each horizontal axis) per episode, like a person putting it on a mark."""
+REST_HEIGHT_EPS_M = 0.0005
+"""The box is placed this far above the table so it settles without initial penetration."""
+
+
+def _yaw_quat(yaw_deg: float) -> np.ndarray:
+    half = np.radians(yaw_deg) / 2.0
+    return np.array([np.cos(half), 0.0, 0.0, np.sin(half)])
+
+
+class BoxLiftEnv(gym.Env):
+    """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    robot_cls: type[SimRobot]
+
+    def __init__(
+        self,
+        task: str | None = None,
+        render_mode: str | None = "rgb_array",
+        episode_steps: int | None = None,
+        position_jitter_m: float = DEFAULT_POSITION_JITTER_M,
+        **box_overrides,
+    ):
+        super().__init__()
+        robot_cls = self.robot_cls
+        self.task = task or robot_cls.default_task
+        if self.task not in robot_cls.conditions:
+            raise ValueError(f"unknown {robot_cls.name} task {self.task!r}; choose from {sorted(robot_cls.conditions)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.episode_steps = int(episode_steps or robot_cls.episode_steps)
+        self.position_jitter_m = float(position_jitter_m)
+        # Validate the overrides once now, so a bad kwarg fails at construction.
+        self._box_overrides = dict(box_overrides)
+        self._conditions = tuple(c.with_overrides(**self._box_overrides) for c in robot_cls.conditions[self.task])
+
+        self.model = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / robot_cls.scene_file))
+        self.model.opt.timestep = PHYSICS_TIMESTEP_S
+        self.data = mujoco.MjData(self.model)
+        self.robot = robot_cls(self.model)
+        m = self.model
+        self._box_body = m.body("box").id
+        self._box_geom = m.geom("box_geom").id
+        self._box_qpos = m.jnt_qposadr[m.joint("box_joint").id]
+        self._box_dof = m.jnt_dofadr[m.joint("box_joint").id]
+        self._camera = m.camera(robot_cls.camera_name).id
+        mujoco.mj_forward(m, self.data)
+        table = m.geom("table_top").id
+        self.table_top_z = float(self.data.geom_xpos[table][2] + m.geom_size[table][2])
+        self._side_geoms = [
+            np.array([m.geom(n).id for n in robot_cls.left_contact_geoms]),
+            np.array([m.geom(n).id for n in robot_cls.right_contact_geoms]),
+        ]
+        self._side_of_geom = np.full(m.ngeom, -1)
+        for side, ids in enumerate(self._side_geoms):
+            self._side_of_geom[ids] = side
+        self._wrench = np.zeros(6)
+        self._renderer = None
+
+        n_state = len(robot_cls.state_names)
+        image = gym.spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), dtype=np.uint8)
+        self.observation_space = gym.spaces.Dict(
+            {
+                "pixels": gym.spaces.Dict({"left": image, "right": image}),
+                "agent_pos": gym.spaces.Box(-np.inf, np.inf, (n_state,), dtype=np.float32),
+            }
+        )
+        self.action_space = gym.spaces.Box(
+            self.robot.action_low.astype(np.float32), self.robot.action_high.astype(np.float32), dtype=np.float32
+        )
+        self.state_names = list(robot_cls.state_names)
+        self.action_names = list(robot_cls.action_names)
+        self.task_description = robot_cls.task_description
+        self._frame = np.zeros((IMAGE_SIZE, 2 * IMAGE_SIZE, 3), dtype=np.uint8)
+        self._step_count = 0
+        self._monitor: EpisodeMonitor | None = None
+        self._expert: Expert | None = None
+        self.condition: BoxCondition = self._conditions[0]
+        self.condition_info: dict = {}
+        self.box_start_pos = np.zeros(3)
+
+    # ----------------------------------------------------------------------------------- episode
+    @property
+    def n_conditions(self) -> int:
+        return len(self._conditions)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        n = self.n_conditions
+        if "condition_index" in options:
+            index = int(options["condition_index"])
+            if not 0 <= index < n:
+                raise ValueError(f"condition_index {index} out of range for task {self.task!r} ({n} conditions)")
+        elif seed is not None:
+            index = int(seed) % n
+        else:
+            index = int(self.np_random.integers(n))
+        if "repetition" in options:
+            repetition = int(options["repetition"])
+        else:
+            repetition = int(seed) // n if seed is not None else 0
+        self.condition = self._conditions[index]
+        self.condition_info = self.condition.as_info(repetition)
+
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self._configure_box(self.condition)
+        jitter = self.np_random.uniform(-self.position_jitter_m, self.position_jitter_m, 2)
+        x, y = np.asarray(self.condition.position) + jitter
+        z = self.table_top_z + self.condition.height_m / 2.0 + REST_HEIGHT_EPS_M
+        d.qpos[self._box_qpos : self._box_qpos + 3] = (x, y, z)
+        d.qpos[self._box_qpos + 3 : self._box_qpos + 7] = _yaw_quat(self.condition.yaw_deg)
+        robot_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+        self._command = np.asarray(self.robot.reset(d, robot_rng), dtype=np.float64)
+        mujoco.mj_forward(m, d)
+        self.box_start_pos = d.qpos[self._box_qpos : self._box_qpos + 3].copy()
+        self._monitor = EpisodeMonitor(self.robot.outcome_names, self.box_start_pos)
+        self._step_count = 0
+        self._last_clamped = False
+        expert_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+        self._expert = self.robot.make_expert(self, expert_rng)
+        obs = self._observe()
+        return obs, self._info()
+
+    def _configure_box(self, c: BoxCondition) -> None:
+        """Writes the box's size, mass, inertia, friction, compliance and colour into the model."""
+        m = self.model
+        half = np.array([c.depth_m, c.width_m, c.height_m]) / 2.0
+        g, b = self._box_geom, self._box_body
+        m.geom_size[g] = half
+        m.geom_rbound[g] = float(np.linalg.norm(half))
+        m.geom_aabb[g] = np.concatenate([np.zeros(3), half])
+        m.geom_friction[g][0] = c.friction
+        m.geom_solref[g] = c.solref
+        m.geom_rgba[g] = c.rgba
+        m.body_mass[b] = c.mass_kg
+        sq = (2.0 * half) ** 2
+        m.body_inertia[b] = c.mass_kg / 12.0 * np.array([sq[1] + sq[2], sq[0] + sq[2], sq[0] + sq[1]])
+        mujoco.mj_setConst(m, self.data)
+
+    def step(self, action):
+        if self._monitor is None:
+            raise RuntimeError("call reset() before step()")
+        target = self._validate_action(action)
+        if self._monitor.done:
+            # Stepping a finished episode changes nothing (the low level has stopped).
+            return self._observe(), 0.0, True, False, self._info()
+        m, d = self.model, self.data
+        last_good = (d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.ctrl.copy(), d.time)
+        reached = self._command
+        for waypoint in interpolation_waypoints(self._command, target):
+            self.robot.apply_command(d, waypoint)
+            warnings_before = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+            mujoco.mj_step(m, d, nstep=PHYSICS_STEPS_PER_TICK)
+            problem = self._instability(warnings_before)
+            if problem:
+                # Restore the last sane state so observations stay finite, then end the episode.
+                d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:] = last_good[:4]
+                d.time = last_good[4]
+                mujoco.mj_forward(m, d)
+                self._monitor.mark_unstable(problem)
+                break
+            reached = waypoint
+            if self._monitor.force_exceeded(self.robot.hand_forces(d), self.robot.force_limit_n):
+                break  # the low-level controller stops: hold where we are
+        self._command = np.asarray(reached, dtype=np.float64)
+        self._step_count += 1
+        if not self._monitor.done:
+            box_pos = d.qpos[self._box_qpos : self._box_qpos + 3]
+            box_vel = d.qvel[self._box_dof : self._box_dof + 3]
+            self._monitor.update(box_pos, box_vel, self.box_hold_forces())
+        truncated = False
+        if not self._monitor.done and self._step_count >= self.episode_steps:
+            self._monitor.finish(d.qpos[self._box_qpos : self._box_qpos + 3], float(d.xmat[self._box_body][8]))
+            truncated = True  # time ran out; finish() decided the outcome
+        terminated = self._monitor.done and not truncated
+        obs = self._observe()
+        reward = 1.0 if self._monitor.outcome == "success" else 0.0
+        return obs, reward, terminated, truncated, self._info()
+
+    def _validate_action(self, action) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64)
+        expected = self.action_space.shape
+        if a.shape != expected:
+            if a.size == expected[0] and a.ndim > 1 and a.shape[0] == 1:
+                a = a.reshape(expected)  # a batch of one, as a policy returns it
+            else:
+                raise ValueError(
+                    f"{self.robot_cls.name} action must have shape {expected} ({', '.join(self.action_names)}), "
+                    f"got shape {a.shape}"
+                )
+        bad = ~np.isfinite(a)
+        if bad.any():
+            names = [self.action_names[i] for i in np.flatnonzero(bad)]
+            raise ValueError(f"{self.robot_cls.name} action has NaN or inf in {names}: {a.tolist()}")
+        clipped = np.clip(a, self.robot.action_low, self.robot.action_high)
+        self._last_clamped = bool(np.any(clipped != a))
+        return clipped
+
+    def _instability(self, warnings_before: int) -> str:
+        d = self.data
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > warnings_before:
+            return "MuJoCo reported a bad acceleration (simulation reset)"
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            return "non-finite state"
+        if float(np.max(np.abs(d.qvel))) > RUNAWAY_SPEED:
+            return f"runaway velocity {float(np.max(np.abs(d.qvel))):.3g}"
+        return ""
+
+    # ------------------------------------------------------------------------------ observation
+    def box_hold_forces(self) -> np.ndarray:
+        """Normal force on the box from the left and the right hand's contact geoms (privileged)."""
+        m, d = self.model, self.data
+        forces = np.zeros(2)
+        if d.ncon == 0:
+            return forces
+        geom = d.contact.geom[: d.ncon]
+        box = self._box_geom
+        touching = np.flatnonzero((geom[:, 0] == box) | (geom[:, 1] == box))
+        for i in touching:
+            side = self._side_of_geom[geom[i, 0] + geom[i, 1] - box]
+            if side >= 0:
+                mujoco.mj_contactForce(m, d, int(i), self._wrench)
+                forces[side] += abs(self._wrench[0])
+        return forces
+
+    def _render_frame(self) -> np.ndarray:
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, IMAGE_SIZE, 2 * IMAGE_SIZE)
+        self._renderer.update_scene(self.data, camera=self._camera)
+        return self._renderer.render()
+
+    def _observe(self) -> dict:
+        self._frame = self._render_frame()
+        state = np.asarray(self.robot.read_state(self.data), dtype=np.float32)
+        return {
+            "pixels": {
+                "left": np.ascontiguousarray(self._frame[:, :IMAGE_SIZE]),
+                "right": np.ascontiguousarray(self._frame[:, IMAGE_SIZE:]),
+            },
+            "agent_pos": state,
+        }
+
+    def _info(self) -> dict:
+        mon = self._monitor
+        return {
+            "outcome": mon.outcome,
+            "is_success": mon.outcome == "success",
+            "both_grasped": mon.both_grasped,
+            "lifted": mon.lifted,
+            "condition": dict(self.condition_info),
+            "step": self._step_count,
+            "max_force_n": mon.max_force_n,
+            "unstable": mon.unstable,
+            "end_reason": mon.end_reason,
+            "action_clamped": self._last_clamped,
+        }
+
+    # ----------------------------------------------------------------------------------- extras
+    def expert_action(self) -> np.ndarray:
+        """The scripted demonstrator's next command (float32, the action space's shape)."""
+        if self._expert is None:
+            raise RuntimeError("call reset() before expert_action()")
+        a = np.asarray(self._expert.action(self._step_count), dtype=np.float64)
+        return np.clip(a, self.robot.action_low, self.robot.action_high).astype(np.float32)
+
+    @property
+    def outcome(self) -> str:
+        return self._monitor.outcome if self._monitor else RUNNING
+
+    @property
+    def box_pos(self) -> np.ndarray:
+        return self.data.qpos[self._box_qpos : self._box_qpos + 3].copy()
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return self._frame.copy()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+

@@ -1,0 +1,43 @@
+"""Helpers for scripted demonstrators: keyframed trajectories with minimum-jerk timing.
+
+A human teleoperator moves smoothly between a few key poses; we write each side's plan as
+keyframes (control step, target vector) and fill the steps between with the minimum-jerk profile
+10 s^3 - 15 s^4 + 6 s^5 (Flash & Hogan 1985), which starts and ends at rest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def minimum_jerk(s: np.ndarray | float) -> np.ndarray | float:
+    s = np.clip(s, 0.0, 1.0)
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+
+
+class KeyframeTrajectory:
+    """Piecewise minimum-jerk trajectory through (step, value) keyframes; held after the last one."""
+
+    def __init__(self, steps: list[float], values: list[np.ndarray]):
+        if len(steps) != len(values) or not steps:
+            raise ValueError("need as many keyframe values as steps, at least one")
+        if any(b < a for a, b in zip(steps, steps[1:], strict=False)):
+            raise ValueError(f"keyframe steps must not decrease: {steps}")
+        self.steps = np.asarray(steps, dtype=np.float64)
+        self.values = np.stack([np.asarray(v, dtype=np.float64) for v in values])
+
+    def __call__(self, step: float) -> np.ndarray:
+        if step <= self.steps[0]:
+            return self.values[0].copy()
+        if step >= self.steps[-1]:
+            return self.values[-1].copy()
+        k = int(np.searchsorted(self.steps, step, side="right")) - 1
+        t0, t1 = self.steps[k], self.steps[k + 1]
+        if t1 <= t0:
+            return self.values[k + 1].copy()
+        alpha = minimum_jerk((step - t0) / (t1 - t0))
+        return self.values[k] + (self.values[k + 1] - self.values[k]) * alpha
+
+    @property
+    def end_step(self) -> float:
+        return float(self.steps[-1])

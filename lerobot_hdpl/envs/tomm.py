@@ -1,0 +1,231 @@
+"""TOMM (paper Experiment 1): two UR5 arms commanded by Cartesian hand positions, palm skin force and
+proximity, cardboard boxes 26 / 32 cm (taught) and 22 cm (untaught) at three table positions.
+
+Low level: each 50 Hz hand-position target goes through damped-least-squares IK with the hand
+orientation held fixed (palms facing each other, fingers forward) to UR5 joint position targets.
+Workspace rule: each hand target is clamped element-wise into the box [TOMM_ACTION_LOW, TOMM_ACTION_HIGH]
+(table front edge to 0.8 m ahead, hands above the table top, each hand on its own side up to 10 cm past
+the middle); targets inside that box but out of reach are approached as closely as IK can.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from lerobot_hdpl.envs.box_lift import BoxLiftEnv
+from lerobot_hdpl.envs.description import BoxCondition, Expert, SimRobot
+from lerobot_hdpl.envs.expert import KeyframeTrajectory
+from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
+
+SIDES = ("left", "right")
+UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+
+TABLE_TOP_Z = 0.75
+"""Table top height in box_task.xml (checked against the model at bind time)."""
+HOME_HAND_POSITIONS = (np.array([0.40, 0.30, 0.90]), np.array([0.40, -0.30, 0.90]))
+"""Start pose of the hand points: in front of the shoulders, above the table, hands apart."""
+HOME_JOINTS = (
+    np.array([0.288, -0.827, 1.973, -1.146, -2.854, 0.0]),
+    np.array([-0.288, -2.314, -1.973, -1.996, 2.854, -3.142]),
+)
+"""UR5 joint angles reaching HOME_HAND_POSITIONS with the hand orientation below, elbows up
+(found once by IK from random starts; the IK warm-starts from here, so it stays on this branch)."""
+HAND_ROTATIONS = (
+    np.column_stack([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),
+    np.column_stack([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),
+)
+"""Fixed hand orientations (columns: fingers, thumb side, palm normal): palms face each other."""
+
+PALM_HALF_HEIGHT_M = 0.045
+TOMM_ACTION_LOW = np.array([0.30, -0.10, TABLE_TOP_Z + PALM_HALF_HEIGHT_M, 0.30, -0.55, TABLE_TOP_Z + PALM_HALF_HEIGHT_M])
+TOMM_ACTION_HIGH = np.array([0.80, 0.55, 1.25, 0.80, 0.10, 1.25])
+"""Workspace clamp for (left xyz, right xyz) hand targets, metres, world frame."""
+
+PROXIMITY_RANGE_M = 0.10
+"""Proximity reading saturates here (also when nothing is in front of the palm)."""
+PAD_HALF_THICKNESS_M = 0.01
+"""The rangefinder sits at the pad centre (tomm.xml); this is subtracted to measure from the surface."""
+FORCE_LIMIT_N = 30.0
+"""Hand force that stops the low-level controller (force_error)."""
+IK_ITERATIONS_PER_TICK = 1
+"""Warm-started DLS iterations per 50 Hz tick; the residual of a fast target is caught up next tick."""
+
+CARDBOARD_RGBA = (0.72, 0.55, 0.36, 1.0)
+BOX_DEPTH_M = 0.20
+BOX_HEIGHT_M = 0.16
+BOX_MASS_KG = 0.35
+CARDBOARD_FRICTION = 1.0
+BOX_POSITIONS = ((0.56, -0.05), (0.60, 0.0), (0.54, 0.05))
+"""The three table positions (box centre x, y): right of centre, centre and farther, left of centre."""
+EPISODE_STEPS = 180
+
+
+def _cardboard(width_m: float, taught: bool) -> tuple[BoxCondition, ...]:
+    return tuple(
+        BoxCondition(
+            object=f"cardboard_{round(width_m * 100)}cm",
+            width_m=width_m,
+            depth_m=BOX_DEPTH_M,
+            height_m=BOX_HEIGHT_M,
+            mass_kg=BOX_MASS_KG,
+            friction=CARDBOARD_FRICTION,
+            rgba=CARDBOARD_RGBA,
+            position=pos,
+            position_index=i,
+            taught=taught,
+        )
+        for i, pos in enumerate(BOX_POSITIONS)
+    )
+
+
+BOX_26CM = _cardboard(0.26, taught=True)
+BOX_32CM = _cardboard(0.32, taught=True)
+BOX_22CM = _cardboard(0.22, taught=False)
+TOMM_CONDITIONS = {
+    "box_26cm": BOX_26CM,
+    "box_32cm": BOX_32CM,
+    "box_22cm": BOX_22CM,
+    # taught cycles sizes within positions: seed % 6 -> 26@p0, 32@p0, 26@p1, 32@p1, 26@p2, 32@p2
+    "taught": tuple(c for pair in zip(BOX_26CM, BOX_32CM, strict=True) for c in pair),
+}
+
+
+class TommRobot(SimRobot):
+    name = "tomm"
+    gym_id = "lerobot_hdpl/TommBoxLift-v0"
+    scene_file = "tomm_scene.xml"
+    state_names = tuple(
+        f"{s}_{n}" for s in SIDES for n in ("hand_x", "hand_y", "hand_z", "force", "proximity")
+    )
+    action_names = tuple(f"{s}_hand_{a}" for s in SIDES for a in "xyz")
+    episode_steps = EPISODE_STEPS
+    outcome_names = ("success", "force_error", "fail")
+    force_limit_n = FORCE_LIMIT_N
+    left_contact_geoms = ("left_palm_pad",)
+    right_contact_geoms = ("right_palm_pad",)
+    task_description = "Lift the cardboard box with both hands, hold it, and put it back where it was."
+    conditions = TOMM_CONDITIONS
+
+    def __init__(self, model: mujoco.MjModel):
+        super().__init__(model)
+        self.chains = [
+            IKChain.from_names(model, [f"{s}_{j}" for j in UR5_JOINTS], f"{s}_hand_point") for s in SIDES
+        ]
+        self.ik = DampedLeastSquaresIK(model, self.chains)
+        self._actuators = [np.array([model.actuator(f"{s}_{j}").id for j in UR5_JOINTS]) for s in SIDES]
+        sensor = {model.sensor(i).name: i for i in range(model.nsensor)}
+        self._force_adr = np.array([model.sensor_adr[sensor[f"{s}_palm_force"]] for s in SIDES])
+        self._prox_adr = np.array([model.sensor_adr[sensor[f"{s}_palm_proximity"]] for s in SIDES])
+        self._hand_site = np.array([model.site(f"{s}_hand_point").id for s in SIDES])
+        self._q = [q.copy() for q in HOME_JOINTS]
+
+    @property
+    def action_low(self) -> np.ndarray:
+        return TOMM_ACTION_LOW.copy()
+
+    @property
+    def action_high(self) -> np.ndarray:
+        return TOMM_ACTION_HIGH.copy()
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> np.ndarray:
+        self._q = [q.copy() for q in HOME_JOINTS]
+        for chain, q, act in zip(self.chains, self._q, self._actuators, strict=True):
+            data.qpos[chain.qpos_adr] = q
+            data.ctrl[act] = q
+        return np.concatenate(self.ik.forward(self._q))
+
+    def apply_command(self, data: mujoco.MjData, command: np.ndarray) -> None:
+        self._q = self.ik.solve(self._q, [command[:3], command[3:]], list(HAND_ROTATIONS), IK_ITERATIONS_PER_TICK)
+        for q, act in zip(self._q, self._actuators, strict=True):
+            data.ctrl[act] = q
+
+    def read_state(self, data: mujoco.MjData) -> np.ndarray:
+        out = np.empty(10, dtype=np.float32)
+        raw = data.sensordata[self._prox_adr]
+        prox = np.clip(raw - PAD_HALF_THICKNESS_M, 0.0, PROXIMITY_RANGE_M)
+        prox[raw < 0] = PROXIMITY_RANGE_M  # no surface along the ray
+        for k in (0, 1):
+            out[5 * k : 5 * k + 3] = data.site_xpos[self._hand_site[k]]
+            out[5 * k + 3] = data.sensordata[self._force_adr[k]]
+            out[5 * k + 4] = prox[k]
+        return out
+
+    def hand_forces(self, data: mujoco.MjData) -> np.ndarray:
+        return data.sensordata[self._force_adr].copy()
+
+    def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
+        return TommExpert(env, rng)
+
+
+class TommExpert(Expert):
+    """Teleoperator-like demonstration from the true box pose: each hand reaches its own side on its
+    own path and timing, both squeeze, lift in sync, hold, put back, release and retract.
+
+    Variety by seed: start delay, per-arm reach duration and via point, approach clearance, grasp
+    height and fore-aft offset, squeeze depth, lift height and speed, hold time.
+    """
+
+    SQUEEZE_DEPTH_M = (0.014, 0.024)
+    """Hand target this far inside the box side: the palm pad (500 N/m) presses with about 7-12 N."""
+    LIFT_HEIGHT_M = (0.08, 0.15)
+    CLEARANCE_M = (0.05, 0.08)
+    PUT_DOWN_ABOVE_M = 0.003
+    """Put the box down to this far above its start height, so it lands rather than being pressed."""
+
+    def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
+        u = rng.uniform
+        c = env.condition
+        box = env.box_start_pos
+        yaw = np.radians(c.yaw_deg)
+        lateral = np.array([-np.sin(yaw), np.cos(yaw), 0.0])  # box-local +y in the world
+        start = np.concatenate(env.robot.ik.forward(HOME_JOINTS))
+        grasp_z = box[2] + u(-0.015, 0.015)
+        fore_aft = u(-0.02, 0.02)
+        depth = u(*self.SQUEEZE_DEPTH_M)
+        lift = u(*self.LIFT_HEIGHT_M)
+        keyframes = []  # per side: (steps, values)
+        t_reach0 = u(3, 10)
+        t_contact = None
+        plans = []
+        for k, sign in enumerate((1.0, -1.0)):  # left hand on the box's +y side, right on -y
+            face = box + sign * lateral * c.width_m / 2.0 + np.array([fore_aft + u(-0.01, 0.01), 0.0, 0.0])
+            face[2] = grasp_z
+            out = sign * lateral
+            clearance = u(*self.CLEARANCE_M)
+            pre = face + out * clearance
+            home = start[3 * k : 3 * k + 3]
+            via = 0.5 * (home + pre) + np.array([0.0, 0.0, u(0.02, 0.08)]) + out * u(0.0, 0.04)
+            t_start = t_reach0 + u(0, 4)
+            t_pre = t_start + u(24, 34)
+            plans.append((home, via, pre, face, out, t_start, t_pre))
+        t_contact = max(p[6] for p in plans) + u(8, 13)  # both palms arrive together-ish
+        t_squeezed = t_contact + u(4, 8)
+        t_lifted = t_squeezed + u(15, 21)
+        t_hold = t_lifted + u(8, 14)
+        t_down = t_hold + u(15, 21)
+        t_settle = t_down + u(3, 6)
+        t_release = t_settle + u(8, 11)
+        t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
+        for k, (home, via, pre, face, out, t_start, t_pre) in enumerate(plans):
+            squeeze = face - out * depth
+            lifted = squeeze + np.array([0.0, 0.0, lift])
+            down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+            released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+            t_via = 0.5 * (t_start + t_pre)
+            steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
+            values = [home, home, via, pre, squeeze, squeeze, lifted, lifted, down, down, released, home]
+            keyframes.append(KeyframeTrajectory(steps, values))
+        self.trajectories = keyframes
+        self.squeeze_depth_m = depth
+        self.lift_height_m = lift
+
+    def action(self, step: int) -> np.ndarray:
+        # The command for step `step` is where the hand should be one period later.
+        return np.concatenate([traj(step + 1) for traj in self.trajectories])
+
+
+class TommBoxLiftEnv(BoxLiftEnv):
+    """Gymnasium env `lerobot_hdpl/TommBoxLift-v0` (see BoxLiftEnv for the contract)."""
+
+    robot_cls = TommRobot
