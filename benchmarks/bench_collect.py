@@ -1,0 +1,151 @@
+"""Dataset benchmarks: image storage (PNG-in-parquet vs video) and protocol generation time.
+
+    python benchmarks/bench_collect.py storage [--episodes 24 --frames 180]
+        Writes the same synthetic two-camera 64x64 dataset twice (use_videos=False: PNG
+        images inside the parquet files; use_videos=True: AV1 mp4 per camera) and times writing
+        and the two ways training reads it: single random frames (a shuffled DataLoader over
+        frames, as lerobot-train with a feed-forward policy) and whole-episode windows (what
+        the recurrent SARNN policies train on: all 180 frames of both cameras at once).
+
+    python benchmarks/bench_collect.py generate --robot airec [--out DIR]
+        Times `lerobot-hdpl collect` for the full protocol (AIREC: 48 x 151 frames; goal
+        under 90 s on the 2-core development machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _synthetic_frames(n_frames: int, rng: np.random.Generator):
+    """Smoothly moving blobs on a textured background: compresses like a rendered sim scene."""
+    yy, xx = np.mgrid[0:64, 0:64]
+    background = (rng.integers(0, 40, (64, 64, 3)) + np.array([90, 110, 120])).astype(np.float32)
+    cx0, cy0 = rng.uniform(15, 50, 2)
+    for t in range(n_frames):
+        cx, cy = cx0 + 8 * np.sin(t / 20), cy0 + 6 * np.cos(t / 25)
+        blob = np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / 60.0)[..., None]
+        image = background * (1 - blob) + blob * np.array([200, 150, 60])
+        yield image.clip(0, 255).astype(np.uint8)
+
+
+def _write(root: Path, use_videos: bool, episodes: int, frames: int) -> float:
+    from lerobot.datasets import LeRobotDataset
+
+    features = {
+        "observation.images.left": {"dtype": "video" if use_videos else "image", "shape": (64, 64, 3), "names": ["height", "width", "channels"]},
+        "observation.images.right": {"dtype": "video" if use_videos else "image", "shape": (64, 64, 3), "names": ["height", "width", "channels"]},
+        "observation.state": {"dtype": "float32", "shape": (28,), "names": [f"s{i}" for i in range(28)]},
+        "action": {"dtype": "float32", "shape": (12,), "names": [f"a{i}" for i in range(12)]},
+    }
+    rng = np.random.default_rng(0)
+    start = time.perf_counter()
+    ds = LeRobotDataset.create("bench/storage", fps=10, features=features, root=root, robot_type="airec_sim", use_videos=use_videos)
+    for _ in range(episodes):
+        lefts, rights = _synthetic_frames(frames, rng), _synthetic_frames(frames, rng)
+        for left, right in zip(lefts, rights, strict=True):
+            ds.add_frame({
+                "observation.images.left": left,
+                "observation.images.right": right,
+                "observation.state": rng.standard_normal(28).astype(np.float32),
+                "action": rng.standard_normal(12).astype(np.float32),
+                "task": "lift the box",
+            })
+        ds.save_episode()
+    ds.finalize()
+    return time.perf_counter() - start
+
+
+def _read(root: Path, frames: int, n_random: int = 600) -> dict:
+    import torch
+    from lerobot.datasets import LeRobotDataset
+
+    ds = LeRobotDataset("bench/storage", root=root)
+    order = np.random.default_rng(1).permutation(len(ds))[:n_random]
+    ds[0]  # warm up (opens files, decoders)
+    start = time.perf_counter()
+    for i in order:
+        ds[int(i)]
+    random_fps = n_random / (time.perf_counter() - start)
+
+    window = [i / 10 for i in range(frames)]
+    dsw = LeRobotDataset(
+        "bench/storage", root=root,
+        delta_timestamps={"observation.images.left": window, "observation.images.right": window,
+                          "observation.state": window, "action": window},
+    )
+    first = [int(dsw.meta.episodes["dataset_from_index"][e]) for e in range(dsw.meta.total_episodes)]
+    dsw[first[0]]
+    start = time.perf_counter()
+    for idx in first[1:9]:
+        item = dsw[idx]
+    window_s = (time.perf_counter() - start) / 8
+    assert item["observation.images.left"].shape == (frames, 3, 64, 64)
+    size_mb = sum(p.stat().st_size for p in root.rglob("*") if p.is_file()) / 1e6
+    torch.set_num_threads(torch.get_num_threads())
+    return {"random_frames_per_s": round(random_fps, 1), "episode_window_ms": round(1000 * window_s, 1),
+            "window_frames_per_s": round(frames / window_s, 1), "size_mb": round(size_mb, 2)}
+
+
+def bench_storage(args) -> dict:
+    results = {}
+    base = Path(tempfile.mkdtemp(prefix="hdpl_storage_"))
+    try:
+        for label, use_videos in (("png_in_parquet", False), ("video", True)):
+            root = base / label
+            write_s = _write(root, use_videos, args.episodes, args.frames)
+            results[label] = {"write_s": round(write_s, 1), **_read(root, args.frames)}
+            print(label, results[label], flush=True)
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+    return results
+
+
+def bench_generate(args) -> dict:
+    from lerobot_hdpl.datasets import collect
+
+    out = Path(args.out or tempfile.mkdtemp(prefix="hdpl_collect_")) / args.robot
+    if out.exists():
+        shutil.rmtree(out)
+    parser = argparse.ArgumentParser()
+    collect.add_arguments(parser)
+    cargs = parser.parse_args(["--robot", args.robot, "--root", str(out), "--seed", "0", "--no-progress"])
+    start = time.perf_counter()
+    rc = collect.run(cargs)
+    elapsed = time.perf_counter() - start
+    from lerobot.datasets import LeRobotDataset
+
+    ds = LeRobotDataset(cargs.repo_id or collect.default_repo_id(args.robot), root=out)
+    result = {"robot": args.robot, "rc": rc, "episodes": ds.num_episodes, "frames": ds.num_frames,
+              "seconds": round(elapsed, 1), "frames_per_s": round(ds.num_frames / elapsed, 1)}
+    print(result, flush=True)
+    return result
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="what", required=True)
+    s = sub.add_parser("storage")
+    s.add_argument("--episodes", type=int, default=24)
+    s.add_argument("--frames", type=int, default=180)
+    g = sub.add_parser("generate")
+    g.add_argument("--robot", choices=["tomm", "airec"], default="airec")
+    g.add_argument("--out", default=None)
+    parser.add_argument("--json", default=None, help="also write the results here")
+    args = parser.parse_args(argv)
+    result = bench_storage(args) if args.what == "storage" else bench_generate(args)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,336 @@
+"""`lerobot-hdpl collect`: record the paper's demonstration protocol as a LeRobotDataset v3.0.
+
+    lerobot-hdpl collect --robot tomm|airec --root DIR [--repo-id ID] [--seed N]
+
+TOMM: 2 box sizes x 3 positions x 4 demonstrations = 24 episodes of 180 frames; AIREC:
+4 objects x 3 positions x 4 demonstrations = 48 episodes of 151 frames; 10 fps. The frames go
+through the same path as `lerobot-record`: the sim robot (`tomm_sim` / `airec_sim`) gives the
+observation, the `bimanual_scripted` teleoperator gives the action, LeRobot's
+`build_dataset_frame` / `add_frame` / `save_episode` store them; only the pacing differs
+(as fast as the sim runs, not in real time) and each episode is reset to its protocol
+condition explicitly.
+
+Episode i has condition index i // 4 (the env's `taught` order: sizes/objects within
+positions), repetition i % 4 and reset seed `seed + i` (a demonstration that does not end in
+`success` is retried with seed `seed + i + 1000 * k`, k = 1, 2, ...; the seed used is stored).
+Each episode carries its condition twice: as per-frame features `condition.object_index`,
+`condition.width_m`, `condition.position_index`, `condition.repetition` (stock
+`LeRobotDataset` returns them with every frame; policies ignore non-`observation.`/`action`
+keys), and in `meta/hdpl_protocol.json` with the object names, seeds and outcomes. The task
+string names the object and position.
+
+Every finished episode is made durable before the next one starts (the dataset is finalized
+and reopened with `LeRobotDataset.resume`), so an interrupted run (Ctrl-C, SIGTERM, a crash,
+even a kill) keeps every finished episode; running the same command again resumes after the
+last one. A folder that holds another dataset, or a dataset recorded with other arguments, is
+refused with a message saying what is there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import shutil
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+logger = logging.getLogger(__name__)
+
+FPS = 10
+RETRY_SEED_STRIDE = 1000
+CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
+PROTOCOL_FILE = "hdpl_protocol.json"
+
+
+@dataclass(frozen=True)
+class Protocol:
+    family: str
+    robot_type: str
+    n_conditions: int
+    demos_per_condition: int
+    frames: int
+
+    @property
+    def n_episodes(self) -> int:
+        return self.n_conditions * self.demos_per_condition
+
+
+PROTOCOLS = {
+    # paper section V-A: 2 sizes x 3 positions, 4 demonstrations each, 18 s at 10 Hz
+    "tomm": Protocol("tomm", "tomm_sim", n_conditions=6, demos_per_condition=4, frames=180),
+    # paper section V-B: 4 objects x 3 positions, 4 demonstrations each, 15.1 s at 10 Hz
+    "airec": Protocol("airec", "airec_sim", n_conditions=12, demos_per_condition=4, frames=151),
+}
+
+# Measured with benchmarks/bench_collect.py storage (see the README section on storage).
+DEFAULT_STORAGE = "video"
+
+
+def default_repo_id(robot: str) -> str:
+    return f"lerobot_hdpl/{robot}_box_lift"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
+    parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
+    parser.add_argument("--repo-id", default=None, help="dataset repo id 'owner/name' (default lerobot_hdpl/<robot>_box_lift)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of episode 0; episode i uses seed + i")
+    parser.add_argument("--episodes", type=int, default=None,
+                        help="record only the first N episodes of the protocol (default: all)")
+    parser.add_argument("--storage", choices=["video", "png"], default=DEFAULT_STORAGE,
+                        help="camera frames as mp4 video or PNG inside the parquet files")
+    parser.add_argument("--max-retries", type=int, default=3,
+                        help="re-run a demonstration that does not succeed up to this many times")
+    parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
+    parser.add_argument("--private", action="store_true", help="with --push: a private repo")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+class CollectError(RuntimeError):
+    """A problem with the arguments or the target folder, reported without a traceback."""
+
+
+def _episode_plan(protocol: Protocol, seed: int, n: int) -> list[dict]:
+    return [
+        {"episode_index": i, "condition_index": i // protocol.demos_per_condition,
+         "repetition": i % protocol.demos_per_condition, "base_seed": seed + i}
+        for i in range(n)
+    ]
+
+
+def _object_names(robot) -> list[str]:
+    """Object names in condition order (the env's `taught` task), for condition.object_index."""
+    env = robot.unwrapped
+    try:
+        from lerobot_hdpl.envs import conditions
+
+        conds = conditions(robot.family, "taught")
+        objects = [c["object"] if isinstance(c, dict) else c.object for c in conds]
+    except (ImportError, AttributeError, TypeError):
+        objects = [c.object for c in env._conditions]
+    return list(dict.fromkeys(objects))
+
+
+def _features(robot, use_videos: bool, objects: list[str]) -> dict:
+    from lerobot_hdpl.datasets.validation import robot_dataset_features
+
+    features = robot_dataset_features(robot, use_videos)
+    features["condition.object_index"] = {"dtype": "int64", "shape": (1,), "names": ["object_index"]}
+    features["condition.width_m"] = {"dtype": "float32", "shape": (1,), "names": ["width_m"]}
+    features["condition.position_index"] = {"dtype": "int64", "shape": (1,), "names": ["position_index"]}
+    features["condition.repetition"] = {"dtype": "int64", "shape": (1,), "names": ["repetition"]}
+    return features
+
+
+def task_string(condition: dict) -> str:
+    name = condition["object"].replace("_", " ")
+    return f"Lift the {name} box with both hands (position {condition['position_index']})"
+
+
+def _write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)
+
+
+class _Interrupted(BaseException):
+    pass
+
+
+def _raise_interrupted(signum, frame):  # SIGTERM -> the same clean stop as Ctrl-C
+    raise _Interrupted()
+
+
+def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, objects: list[str], use_videos: bool):
+    """Create the dataset, or resume it when `root` holds this protocol; refuse anything else."""
+    from lerobot.datasets import LeRobotDataset
+
+    from lerobot_hdpl.datasets.validation import DatasetMismatch, check_features_match, describe_existing
+
+    sidecar = root / "meta" / PROTOCOL_FILE
+    expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
+                "storage": args.storage, "repo_id": repo_id, "fps": FPS,
+                "frames_per_episode": protocol.frames, "objects": objects}
+    existing = describe_existing(root)
+    if existing is None:
+        if root.exists():
+            root.rmdir()  # empty: LeRobotDataset.create wants to make it
+        dataset = LeRobotDataset.create(repo_id, FPS, _features(robot, use_videos, objects), root=root,
+                                        robot_type=protocol.robot_type, use_videos=use_videos)
+        record = {**expected, "episodes_planned": protocol.n_episodes, "episodes": []}
+        return dataset, record
+    if not sidecar.is_file():
+        raise CollectError(f"{existing}, not recorded by `lerobot-hdpl collect`; choose another --root")
+    record = json.loads(sidecar.read_text())
+    differ = {k: (record.get(k), v) for k, v in expected.items() if record.get(k) != v}
+    if differ:
+        lines = "\n".join(f"  {k}: folder has {a!r}, this command asks for {b!r}" for k, (a, b) in differ.items())
+        raise CollectError(f"{root} holds a protocol recording made with other arguments:\n{lines}\n"
+                           "Run with the same arguments to resume, or choose another --root.")
+    try:
+        dataset = LeRobotDataset.resume(repo_id, root=root)
+    except Exception as exc:
+        raise CollectError(f"{root} holds a dataset that cannot be reopened for resuming: {exc}") from exc
+    try:
+        check_features_match(dataset.meta.features, _features(robot, use_videos, objects), str(root))
+    except DatasetMismatch as exc:
+        raise CollectError(str(exc)) from exc
+    saved = dataset.meta.total_episodes
+    # the sidecar is written after each saved episode; trust the dataset for the count
+    record["episodes"] = record["episodes"][:saved]
+    if len(record["episodes"]) != saved:
+        raise CollectError(f"{root}: the dataset has {saved} episodes but {sidecar.name} lists "
+                           f"{len(record['episodes'])}; the folder was edited by something else")
+    return dataset, record
+
+
+def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, objects: list[str], seed: int) -> dict:
+    """Reset to the planned condition and record `protocol.frames` frames; returns the outcome."""
+    from lerobot.utils.constants import ACTION, OBS_STR
+    from lerobot.utils.feature_utils import build_dataset_frame
+
+    robot.reset_episode(seed=seed, options={"condition_index": plan["condition_index"],
+                                             "repetition": plan["repetition"]})
+    condition = dict(robot.last_info["condition"])
+    task = task_string(condition)
+    constant = {
+        "condition.object_index": np.array([objects.index(condition["object"])], dtype=np.int64),
+        "condition.width_m": np.array([condition["width_m"]], dtype=np.float32),
+        "condition.position_index": np.array([condition["position_index"]], dtype=np.int64),
+        "condition.repetition": np.array([condition["repetition"]], dtype=np.int64),
+    }
+    for _ in range(protocol.frames):
+        obs = robot.get_observation()
+        action = teleop.get_action()
+        robot.send_action(action)  # after an early end the env holds still; length stays fixed
+        frame = {**build_dataset_frame(dataset.features, obs, prefix=OBS_STR),
+                 **build_dataset_frame(dataset.features, action, prefix=ACTION), **constant, "task": task}
+        dataset.add_frame(frame)
+    return {"condition": condition, "task": task, "outcome": robot.last_info.get("outcome"),
+            "max_force_n": float(robot.last_info.get("max_force_n", float("nan")))}
+
+
+def collect(args) -> int:
+    from lerobot.datasets import LeRobotDataset
+    from lerobot.robots.utils import make_robot_from_config
+    from lerobot.teleoperators.utils import make_teleoperator_from_config
+    from tqdm import tqdm
+
+    import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
+    from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
+    from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
+    from lerobot_hdpl.teleoperators import BimanualScriptedConfig
+
+    protocol = PROTOCOLS[args.robot]
+    repo_id = args.repo_id or default_repo_id(args.robot)
+    try:
+        validate_repo_id(repo_id)
+    except ValueError as exc:
+        raise CollectError(str(exc)) from exc
+    n_episodes = protocol.n_episodes if args.episodes is None else args.episodes
+    if not 1 <= n_episodes <= protocol.n_episodes:
+        raise CollectError(f"--episodes must be 1..{protocol.n_episodes} for {args.robot}, got {n_episodes}")
+    root = Path(args.root).expanduser().resolve()
+    use_videos = args.storage == "video"
+
+    robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
+    config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
+    robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False))
+    teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
+    robot.connect()
+    teleop.connect()
+    env = robot.unwrapped
+    if env.n_conditions != protocol.n_conditions or env.episode_steps != protocol.frames:
+        raise CollectError(f"the {args.robot} sim has {env.n_conditions} taught conditions and "
+                           f"{env.episode_steps}-step episodes; the protocol needs "
+                           f"{protocol.n_conditions} and {protocol.frames}")
+    objects = _object_names(robot)
+
+    dataset, record = _open_dataset(args, protocol, repo_id, root, robot, objects, use_videos)
+    sidecar = root / "meta" / PROTOCOL_FILE
+    done = dataset.meta.total_episodes
+    plan = _episode_plan(protocol, args.seed, n_episodes)
+    if done:
+        logger.info("resuming %s after %d finished episodes", root, done)
+    previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupted)
+    bar = tqdm(total=n_episodes, initial=min(done, n_episodes), desc=f"collect {args.robot}", unit="ep",
+               disable=args.no_progress, file=sys.stderr)
+    interrupted = False
+    start = time.perf_counter()
+    try:
+        for item in plan[done:]:
+            for attempt in range(args.max_retries + 1):
+                seed = item["base_seed"] + RETRY_SEED_STRIDE * attempt
+                result = _record_episode(dataset, robot, teleop, item, protocol, objects, seed)
+                if result["outcome"] == "success" or attempt == args.max_retries:
+                    break
+                logger.warning("episode %d seed %d ended %s; retrying", item["episode_index"], seed, result["outcome"])
+                dataset.clear_episode_buffer()
+            if result["outcome"] != "success":
+                logger.warning("episode %d kept although it ended %s after %d retries",
+                               item["episode_index"], result["outcome"], args.max_retries)
+            dataset.save_episode()
+            # make the episode durable before the next one: finalize, write the sidecar, reopen
+            dataset.finalize()
+            record["episodes"].append({**item, "seed": seed, "retries": attempt, **result})
+            _write_json_atomic(sidecar, record)
+            if item["episode_index"] + 1 < n_episodes:
+                dataset = LeRobotDataset.resume(repo_id, root=root)
+            bar.update(1)
+            bar.set_postfix_str(f"{result['condition']['object']} p{result['condition']['position_index']} "
+                                f"{result['outcome']}")
+    except (KeyboardInterrupt, _Interrupted):
+        interrupted = True
+    finally:
+        bar.close()
+        signal.signal(signal.SIGTERM, previous_sigterm)
+        if dataset.has_pending_frames():
+            dataset.clear_episode_buffer()  # the unfinished episode is dropped, never half-saved
+        dataset.finalize()
+        teleop.disconnect()
+        robot.disconnect()
+
+    kept = len(record["episodes"])
+    if interrupted:
+        print(f"interrupted: {kept} finished episodes kept in {root}; run the same command again to resume",
+              file=sys.stderr)
+        return 130
+    elapsed = time.perf_counter() - start
+    final = LeRobotDataset(repo_id, root=root)
+    write_card(final, protocol.family)
+    outcomes = {}
+    for ep in record["episodes"]:
+        outcomes[ep["outcome"]] = outcomes.get(ep["outcome"], 0) + 1
+    print(f"{root}: {final.num_episodes} episodes, {final.num_frames} frames ({args.storage}); "
+          f"outcomes {outcomes}; {elapsed:.1f} s this run")
+    if args.push:
+        from lerobot_hdpl.datasets.hub import push_dataset
+
+        push_dataset(final, protocol.family, private=args.private or None)
+    return 0
+
+
+def run(args) -> int:
+    try:
+        return collect(args)
+    except CollectError as exc:
+        print(f"lerobot-hdpl collect: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="lerobot-hdpl collect", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
