@@ -92,6 +92,10 @@ class BoxLiftEnv(gym.Env):
             self._side_of_geom[ids] = side
         self._wrench = np.zeros(6)
         self._renderer = None
+        # What the camera sees: geoms only (no sites, no rangefinder rays).
+        self._scene_option = mujoco.MjvOption()
+        self._scene_option.sitegroup[:] = 0
+        self._scene_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = 0
 
         n_state = len(robot_cls.state_names)
         image = gym.spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), dtype=np.uint8)
@@ -264,7 +268,7 @@ class BoxLiftEnv(gym.Env):
     def _render_frame(self) -> np.ndarray:
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, IMAGE_SIZE, 2 * IMAGE_SIZE)
-        self._renderer.update_scene(self.data, camera=self._camera)
+        self._renderer.update_scene(self.data, camera=self._camera, scene_option=self._scene_option)
         return self._renderer.render()
 
     def _observe(self) -> dict:

@@ -51,7 +51,7 @@
       <geom class="visual_dark" type="box" size="0.14 0.16 0.45" pos="-0.12 0 0.45" name="torso_visual"/>
       <geom class="visual_arm" type="box" size="0.08 0.28 0.04" pos="-0.02 0 0.91" name="shoulder_bar_visual"/>
       <geom class="visual_dark" type="box" size="0.07 0.08 0.09" pos="-0.06 0 1.34" name="head_visual"/>
-      <camera name="head_camera" pos="0.02 0 1.42" xyaxes="0 -1 0 0.65 0 0.55" fovy="52"/>
+      <camera name="head_camera" pos="-0.05 0 1.70" xyaxes="0 -1 0 0.90 0 0.63" fovy="40"/>
 
     <!-- left arm: UR5 kinematics (DH: d1 0.089159, a2 0.425, a3 0.39225, d4 0.10915, d5 0.09465, d6 0.0823) -->
     <body name="left_base" pos="0.0 0.22 0.95" quat="1 0 0 0">
