@@ -1,0 +1,1 @@
+"""Shared SARNN blocks: layers (spatial softmax, heatmaps, conv stacks), config base, core model, policy wrapper."""

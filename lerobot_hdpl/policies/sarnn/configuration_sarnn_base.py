@@ -1,0 +1,225 @@
+"""The configuration fields both SARNN policies share (features, side split, SARNN, losses, training).
+
+Not registered itself: `HierarchicalSarnnConfig` and `SingleSarnnConfig` extend it. Every field
+has a default and one line in the class docstring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from lerobot.configs import FeatureType, NormalizationMode, PreTrainedConfig
+from lerobot.optim import AdamConfig
+from lerobot.utils.constants import ACTION, OBS_STATE
+
+from lerobot_hdpl.policies.sarnn.layers import N_CONV_LAYERS, feature_map_size
+
+LEFT_IMAGE_KEY = "observation.images.left"
+RIGHT_IMAGE_KEY = "observation.images.right"
+
+
+def _halves(n: int, what: str) -> tuple[list[int], list[int]]:
+    if n % 2:
+        raise ValueError(
+            f"{what} has {n} entries, which cannot be split into a left half and a right half; "
+            f"set the config's left_/right_ indices for {what} explicitly"
+        )
+    return list(range(n // 2)), list(range(n // 2, n))
+
+
+@dataclass
+class SarnnConfigBase(PreTrainedConfig):
+    """Fields shared by the hierarchical and the single SARNN policy.
+
+    Features and side split:
+        left_image_key: Batch key of the left side's camera image (float [0, 1], CHW).
+        right_image_key: Batch key of the right side's camera image.
+        left_state_indices: Entries of `observation.state` that belong to the left side (None: the first half).
+        right_state_indices: Entries of `observation.state` of the right side (None: the second half).
+        left_action_indices: Entries of `action` the left side predicts (None: the first half).
+        right_action_indices: Entries of `action` the right side predicts (None: the second half).
+
+    SARNN (reference values of the EIPL SARNN):
+        k_points: Attention points per image (k).
+        temperature: Spatial-softmax temperature; smaller gives sharper attention.
+        heatmap_size: Width of the Gaussian heatmap `exp(-d^2 / heatmap_size)` drawn around a predicted point.
+
+    Losses (all masked by `*_is_pad`, computed in the paper's [0, 1] range):
+        image_loss_weight: Weight of the next-image MSE.
+        state_loss_weight: Weight of the next-sensor-state MSE (motor signal, force, proximity ...).
+        action_loss_weight: Weight of the action (next motor command) MSE.
+        point_loss_weight: Final weight of the MSE between predicted points and the next step's encoded points.
+        point_loss_ramp_steps: Optimizer steps over which the point-loss weight ramps linearly from 0 to its final value.
+        input_noise_std: Std of the Gaussian noise added in training to the images and states (fraction of the [0, 1] range).
+
+    Training windows:
+        sequence_length: Frames per training sequence; the episode length (TOMM 180, AIREC 151) gives the paper's full BPTT.
+        start_at_episode_start: Start sequences only at each episode's first frame, from a zero state (False: any frame).
+        conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
+        activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
+        conv_bf16: Run the conv encoders/decoders under bf16 autocast (CPU AMX); softmax, LSTMs and losses stay fp32.
+
+    Inference:
+        predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
+        record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
+
+    Optimizer (Adam, as in the paper; eps as in the reference):
+        optimizer_lr: Adam learning rate.
+        optimizer_betas: Adam betas.
+        optimizer_eps: Adam epsilon.
+        optimizer_weight_decay: Adam weight decay (L2).
+        optimizer_grad_clip_norm: Gradient-norm clip that lerobot-train applies (0: none).
+    """
+
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            # Images arrive as float [0, 1] already: the paper's range.
+            "VISUAL": NormalizationMode.IDENTITY,
+            # LeRobot's MIN_MAX maps to [-1, 1]; the model maps that affinely to the paper's
+            # [0, 1] on entry and back on exit (see `to_unit_range`), so stock processors do the scaling.
+            "STATE": NormalizationMode.MIN_MAX,
+            "ACTION": NormalizationMode.MIN_MAX,
+        }
+    )
+
+    left_image_key: str = LEFT_IMAGE_KEY
+    right_image_key: str = RIGHT_IMAGE_KEY
+    left_state_indices: list[int] | None = None
+    right_state_indices: list[int] | None = None
+    left_action_indices: list[int] | None = None
+    right_action_indices: list[int] | None = None
+
+    k_points: int = 5
+    temperature: float = 1e-4
+    heatmap_size: float = 0.1
+
+    image_loss_weight: float = 0.1
+    state_loss_weight: float = 1.0
+    action_loss_weight: float = 1.0
+    point_loss_weight: float = 0.1
+    point_loss_ramp_steps: int = 1000
+    input_noise_std: float = 0.1
+
+    sequence_length: int = 180
+    start_at_episode_start: bool = True
+    conv_chunk_frames: int = 64
+    activation_checkpointing: bool = True
+    conv_bf16: bool = True
+
+    predict_images_at_inference: bool = False
+    record_trace: bool = False
+
+    optimizer_lr: float = 1e-3
+    optimizer_betas: tuple[float, float] = (0.9, 0.999)
+    optimizer_eps: float = 1e-7
+    optimizer_weight_decay: float = 0.0
+    optimizer_grad_clip_norm: float = 0.0  # the reference SARNN does not clip
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.n_obs_steps != 1:
+            raise ValueError(f"SARNN policies read one observation per step; got n_obs_steps={self.n_obs_steps}")
+        if self.sequence_length < 2:
+            raise ValueError(f"sequence_length must be >= 2 (a step and its successor); got {self.sequence_length}")
+        if self.k_points < 1:
+            raise ValueError(f"k_points must be >= 1; got {self.k_points}")
+
+    # --- LeRobot hooks --------------------------------------------------------------------------
+
+    @property
+    def observation_delta_indices(self) -> list[int]:
+        return list(range(self.sequence_length))
+
+    @property
+    def action_delta_indices(self) -> list[int]:
+        return list(range(self.sequence_length))
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
+
+    @property
+    def drop_n_last_frames(self) -> int:
+        """Read by lerobot-train's EpisodeAwareSampler: with `sequence_length - 1` frames dropped at each
+        episode's end, an episode of exactly `sequence_length` frames yields one start, its first frame."""
+        return self.sequence_length - 1 if self.start_at_episode_start else 0
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        return AdamConfig(
+            lr=self.optimizer_lr,
+            betas=self.optimizer_betas,
+            eps=self.optimizer_eps,
+            weight_decay=self.optimizer_weight_decay,
+            grad_clip_norm=self.optimizer_grad_clip_norm,
+        )
+
+    def get_scheduler_preset(self) -> None:
+        return None
+
+    def validate_features(self) -> None:
+        """Clear errors for a feature set the SARNN policies cannot use."""
+        inputs = self.input_features or {}
+        for side, key in (("left", self.left_image_key), ("right", self.right_image_key)):
+            if key not in inputs:
+                raise ValueError(
+                    f"the {side} image key '{key}' is not among the policy's input features "
+                    f"{sorted(inputs)}; set `{side}_image_key` or rename the dataset/env feature"
+                )
+            if inputs[key].type is not FeatureType.VISUAL:
+                raise ValueError(f"'{key}' is a {inputs[key].type} feature, not an image")
+        shapes = {key: tuple(inputs[key].shape) for key in (self.left_image_key, self.right_image_key)}
+        for key, shape in shapes.items():
+            if len(shape) != 3 or shape[0] != 3:
+                raise ValueError(f"'{key}' must be a 3-channel CHW image; its shape is {shape}")
+            if feature_map_size(shape[1]) < 1 or feature_map_size(shape[2]) < 1:
+                minimum = N_CONV_LAYERS * 2 + 1
+                raise ValueError(
+                    f"'{key}' is {shape[1]}x{shape[2]}, too small for SARNN's three 3x3 convolutions "
+                    f"(at least {minimum}x{minimum})"
+                )
+        if shapes[self.left_image_key] != shapes[self.right_image_key]:
+            raise ValueError(f"left and right images must have the same shape; got {shapes}")
+        if self.robot_state_feature is None:
+            raise ValueError(f"'{OBS_STATE}' is required among the input features; got {sorted(inputs)}")
+        if self.action_feature is None:
+            raise ValueError(f"'{ACTION}' is required among the output features; got {sorted(self.output_features or {})}")
+        self.side_split()  # raises on a split that does not fit
+
+    # --- side split -----------------------------------------------------------------------------
+
+    @property
+    def image_shape(self) -> tuple[int, int, int]:
+        return tuple(self.input_features[self.left_image_key].shape)
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.robot_state_feature.shape[0])
+
+    @property
+    def action_dim(self) -> int:
+        return int(self.action_feature.shape[0])
+
+    def side_split(self) -> dict[str, list[int]]:
+        """{"left_state", "right_state", "left_action", "right_action"} -> indices, validated."""
+        split = {}
+        for what, dim, left, right in (
+            ("state", self.state_dim, self.left_state_indices, self.right_state_indices),
+            ("action", self.action_dim, self.left_action_indices, self.right_action_indices),
+        ):
+            name = OBS_STATE if what == "state" else ACTION
+            if left is None and right is None:
+                left, right = _halves(dim, f"'{name}'")
+            elif left is None or right is None:
+                raise ValueError(f"set both left_{what}_indices and right_{what}_indices, or neither")
+            left, right = list(left), list(right)
+            for idx in left + right:
+                if not 0 <= idx < dim:
+                    raise ValueError(f"{what} index {idx} is out of range for '{name}' of size {dim}")
+            if set(left) & set(right):
+                raise ValueError(f"left and right {what} indices overlap: {sorted(set(left) & set(right))}")
+            if what == "action" and sorted(left + right) != list(range(dim)):
+                raise ValueError(f"left and right action indices must cover all {dim} action entries exactly once")
+            if not left or not right:
+                raise ValueError(f"each side needs at least one {what} entry; got left={left}, right={right}")
+            split[f"left_{what}"], split[f"right_{what}"] = left, right
+        return split

@@ -1,0 +1,319 @@
+"""The tensor model both SARNN policies share; only the recurrent part differs between them.
+
+`SarnnCore` holds, per side (left, right): the SARNN vision (position encoder, image encoder,
+image decoder) of that side's camera and the heads that read that side's next state, next
+action and next attention points from a hidden vector. A subclass supplies the recurrence:
+`HierarchicalSarnnCore` (Left/Right-LSTM coupled by the Union-LSTM, Eq. 1 and 2) and
+`SingleSarnnCore` (one LSTM over both sides, the paper's Fig. 4).
+
+Speed: the encoders and decoders do not depend on the recurrent state, so `forward_sequence`
+runs them on all B x T frames at once (in chunks under activation checkpointing, so a
+24-episode x 180-step batch fits in a few GB), precomputes every LSTM's input projection for
+all steps in one matrix product, and leaves only `h @ W_hh` and the gate arithmetic in the
+sequential loop. Inference (`step`) runs only the position encoders unless images are asked for.
+
+Ranges: states and actions arrive in LeRobot's MIN_MAX range [-1, 1]; `to_unit_range` maps them
+to the paper's [0, 1], the model works and computes its losses there, and `from_unit_range`
+maps predictions back so LeRobot's unnormalizer returns physical units.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import torch
+import torch.nn.functional as F  # noqa: N812
+from torch import Tensor, nn
+from torch.utils.checkpoint import checkpoint
+
+from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
+from lerobot_hdpl.policies.sarnn.layers import LEAKY_SLOPE, SarnnVision, init_weights_like_keras
+
+SIDES = ("left", "right")
+
+
+def to_unit_range(x: Tensor) -> Tensor:
+    """LeRobot MIN_MAX [-1, 1] -> the paper's [0, 1]."""
+    return (x + 1.0) * 0.5
+
+
+def from_unit_range(x: Tensor) -> Tensor:
+    """The paper's [0, 1] -> LeRobot MIN_MAX [-1, 1]."""
+    return x * 2.0 - 1.0
+
+
+def lstm_cell(gates_x: Tensor, h: Tensor, c: Tensor, cell: nn.LSTMCell) -> tuple[Tensor, Tensor]:
+    """One step of `cell` (PyTorch LSTMCell gate order i, f, g, o) whose input projection
+    `gates_x = x @ W_ih^T + b_ih + b_hh` was computed beforehand, for all steps at once."""
+    gates = torch.addmm(gates_x, h, cell.weight_hh.t())
+    i, f, g, o = gates.chunk(4, dim=-1)
+    c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
+    h = torch.sigmoid(o) * torch.tanh(c)
+    return h, c
+
+
+def input_projection(x: Tensor, cell: nn.LSTMCell) -> Tensor:
+    """`x @ W_ih^T + b_ih + b_hh` for any leading shape (all time steps in one product)."""
+    return F.linear(x, cell.weight_ih, cell.bias_ih + cell.bias_hh)
+
+
+def masked_mse(pred: Tensor, target: Tensor, valid: Tensor) -> Tensor:
+    """MSE over the entries whose leading (B, T) position is valid; 0 when none is."""
+    valid = valid.to(pred.dtype)
+    while valid.dim() < pred.dim():
+        valid = valid.unsqueeze(-1)
+    n = valid.expand_as(pred).sum()
+    return ((pred - target) ** 2 * valid).sum() / n.clamp_min(1.0)
+
+
+class SideHeads(nn.Module):
+    """One side's readouts from a hidden vector: next state, action (next motor command), next points.
+    Linear + Leaky ReLU as the reference SARNN's joint and point decoders."""
+
+    def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int):
+        super().__init__()
+        self.k = k
+        self.state = nn.Linear(hidden, state_dim)
+        self.action = nn.Linear(hidden, action_dim)
+        self.points = nn.Linear(hidden, 2 * k)
+
+    def forward(self, h: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        act = lambda x: F.leaky_relu(x, LEAKY_SLOPE)  # noqa: E731
+        pts = act(self.points(h))
+        return act(self.state(h)), act(self.action(h)), pts.reshape(*pts.shape[:-1], self.k, 2)
+
+
+class SarnnCore(nn.Module):
+    """SARNN vision and heads per side around a recurrence that subclasses define.
+
+    Subclasses implement:
+      - `side_hidden_sizes` -> (left, right) sizes of the hidden vectors the heads read;
+      - `initial_state(batch, device)` -> dict of zero state tensors;
+      - `project_inputs(x_left, x_right)` -> dict of input projections (any leading shape);
+      - `recurrent_step(proj_t, state)` -> (h_left, h_right, new state, extra trace entries).
+    """
+
+    def __init__(self, config: SarnnConfigBase):
+        super().__init__()
+        self.config = config
+        split = config.side_split()
+        for name, idx in split.items():
+            self.register_buffer(f"{name}_idx", torch.tensor(idx, dtype=torch.long), persistent=False)
+        _, height, width = config.image_shape
+        self.k = config.k_points
+        self.vision = nn.ModuleDict(
+            {
+                side: SarnnVision(height, width, config.k_points, config.temperature, config.heatmap_size)
+                for side in SIDES
+            }
+        )
+        self.side_input_dims = {side: 2 * self.k + len(split[f"{side}_state"]) for side in SIDES}
+        self.build_recurrence()
+        hidden = self.side_hidden_sizes
+        self.heads = nn.ModuleDict(
+            {
+                side: SideHeads(hidden[i], len(split[f"{side}_state"]), len(split[f"{side}_action"]), self.k)
+                for i, side in enumerate(SIDES)
+            }
+        )
+        self.apply(init_weights_like_keras)
+
+    # --- to be defined by the recurrence -------------------------------------------------------
+    def build_recurrence(self) -> None:
+        raise NotImplementedError
+
+    @property
+    def side_hidden_sizes(self) -> tuple[int, int]:
+        raise NotImplementedError
+
+    def initial_state(self, batch_size: int, device: torch.device) -> dict[str, Tensor]:
+        raise NotImplementedError
+
+    def project_inputs(self, x_left: Tensor, x_right: Tensor) -> dict[str, Tensor]:
+        raise NotImplementedError
+
+    def recurrent_step(
+        self, proj: dict[str, Tensor], state: dict[str, Tensor]
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor], dict[str, Tensor]]:
+        raise NotImplementedError
+
+    # --- shared helpers ------------------------------------------------------------------------
+    def _conv_autocast(self, device: torch.device):
+        if self.config.conv_bf16 and device.type == "cpu":
+            return torch.autocast("cpu", dtype=torch.bfloat16)
+        return contextlib.nullcontext()
+
+    def _no_autocast(self, device: torch.device):
+        return torch.autocast(device.type, enabled=False)
+
+    def _split_state(self, state: Tensor) -> dict[str, Tensor]:
+        return {side: state.index_select(-1, getattr(self, f"{side}_state_idx")) for side in SIDES}
+
+    def _merge_action(self, left: Tensor, right: Tensor) -> Tensor:
+        out = left.new_empty(*left.shape[:-1], left.shape[-1] + right.shape[-1])
+        out[..., self.left_action_idx] = left
+        out[..., self.right_action_idx] = right
+        return out
+
+    def _merge_state(self, left: Tensor, right: Tensor, state_dim: int) -> Tensor:
+        out = left.new_zeros(*left.shape[:-1], state_dim)
+        out[..., self.left_state_idx] = left
+        out[..., self.right_state_idx] = right
+        return out
+
+    def _encode_points(self, side: str, images: Tensor) -> Tensor:
+        """Points (N, k, 2) of images (N, 3, H, W), conv part in bf16 when configured."""
+        vision = self.vision[side]
+        images = images.contiguous(memory_format=torch.channels_last)
+        with self._conv_autocast(images.device):
+            feats = vision.position_encoder(images)
+        points, _ = vision.spatial_softmax(feats)
+        return points
+
+    def _image_sse(self, side: str, images: Tensor, points: Tensor, targets: Tensor) -> Tensor:
+        """Sum of squared errors of the next images decoded from `images` gated by `points`."""
+        vision = self.vision[side]
+        images = images.contiguous(memory_format=torch.channels_last)
+        with self._conv_autocast(images.device):
+            pred = vision.decode(vision.encode_features(images), points)
+        return ((pred.float() - targets) ** 2).sum()
+
+    def _predict_images(self, side: str, images: Tensor, points: Tensor) -> Tensor:
+        vision = self.vision[side]
+        images = images.contiguous(memory_format=torch.channels_last)
+        with self._conv_autocast(images.device):
+            pred = vision.decode(vision.encode_features(images), points)
+        return pred.float().contiguous()
+
+    def _chunked(self, fn, *tensors: Tensor, reduce_sum: bool = False):
+        """Apply fn to chunks of `conv_chunk_frames` frames along the leading dim; in training with
+        `activation_checkpointing`, each chunk's activations are recomputed in backward, not kept."""
+        n = tensors[0].shape[0]
+        size = self.config.conv_chunk_frames if self.config.conv_chunk_frames > 0 else n
+        ckpt = self.training and torch.is_grad_enabled() and self.config.activation_checkpointing
+        outs = []
+        for start in range(0, n, size):
+            part = [t[start : start + size] for t in tensors]
+            outs.append(checkpoint(fn, *part, use_reentrant=False) if ckpt else fn(*part))
+        return torch.stack(outs).sum() if reduce_sum else torch.cat(outs)
+
+    # --- training: whole sequences ---------------------------------------------------------------
+    def forward_sequence(
+        self,
+        images: dict[str, Tensor],
+        state: Tensor,
+        action: Tensor,
+        state_pad: Tensor,
+        action_pad: Tensor,
+        point_weight: float,
+    ) -> tuple[Tensor, dict[str, float]]:
+        """Losses over sequences from a zero initial state.
+
+        images[side]: (B, T, 3, H, W) in [0, 1]; state (B, T, S) and action (B, T, A) in [-1, 1];
+        state_pad / action_pad: (B, T) bool, True where the frame lies past the episode's end.
+        The step at t sees the observation of t and is scored on action t (the command sent at t)
+        and on the state, points and image of t + 1.
+        """
+        cfg = self.config
+        b, t = state.shape[:2]
+        device = state.device
+        state01 = to_unit_range(state.float())
+        action01 = to_unit_range(action.float())
+        noisy_state = state01
+        noisy_images = {side: images[side].float() for side in SIDES}
+        if self.training and cfg.input_noise_std > 0:
+            noisy_state = state01 + torch.randn_like(state01) * cfg.input_noise_std
+            noisy_images = {s: x + torch.randn_like(x) * cfg.input_noise_std for s, x in noisy_images.items()}
+
+        flat = {s: x.reshape(b * t, *x.shape[2:]) for s, x in noisy_images.items()}
+        enc_points = {
+            s: self._chunked(lambda x, s=s: self._encode_points(s, x), flat[s]).reshape(b, t, self.k, 2)
+            for s in SIDES
+        }
+
+        with self._no_autocast(device):
+            state_sides = self._split_state(noisy_state)
+            x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
+            proj = self.project_inputs(x["left"], x["right"])
+            st = self.initial_state(b, device)
+            hs = {s: [] for s in SIDES}
+            for step in range(t):
+                h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
+                hs["left"].append(h_l)
+                hs["right"].append(h_r)
+            outs = {s: self.heads[s](torch.stack(hs[s], dim=1)) for s in SIDES}
+
+            valid_next = ~state_pad[:, 1:]  # (B, T-1): t+1 is a real frame
+            valid_action = ~action_pad
+            target_state = self._split_state(state01)
+            losses = {}
+            losses["state_loss"] = sum(
+                masked_mse(outs[s][0][:, :-1], target_state[s][:, 1:], valid_next) for s in SIDES
+            ) / 2
+            pred_action = self._merge_action(outs["left"][1], outs["right"][1])
+            losses["action_loss"] = masked_mse(pred_action, action01, valid_action)
+            losses["point_loss"] = sum(
+                masked_mse(outs[s][2][:, :-1], enc_points[s][:, 1:], valid_next) for s in SIDES
+            ) / 2
+
+        # Image loss on the valid (t, t+1) pairs only; the decoder runs on all of them at once.
+        sel = valid_next.reshape(-1)
+        n_valid = int(sel.sum())
+        image_sse = state.new_zeros((), dtype=torch.float32)
+        if n_valid > 0 and cfg.image_loss_weight > 0:
+            for s in SIDES:
+                src = noisy_images[s][:, :-1].reshape(-1, *noisy_images[s].shape[2:])[sel]
+                tgt = images[s][:, 1:].float().reshape(-1, *images[s].shape[2:])[sel]
+                pts = outs[s][2][:, :-1].reshape(-1, self.k, 2)[sel]
+                image_sse = image_sse + self._chunked(
+                    lambda a, p, y, s=s: self._image_sse(s, a, p, y).reshape(1), src, pts, tgt, reduce_sum=True
+                ).sum()
+            losses["image_loss"] = image_sse / (2 * n_valid * tgt[0].numel())
+        else:
+            losses["image_loss"] = image_sse
+
+        loss = (
+            cfg.image_loss_weight * losses["image_loss"]
+            + cfg.state_loss_weight * losses["state_loss"]
+            + cfg.action_loss_weight * losses["action_loss"]
+            + point_weight * losses["point_loss"]
+        )
+        info = {k: float(v.detach()) for k, v in losses.items()}
+        info["point_loss_weight"] = float(point_weight)
+        return loss, info
+
+    # --- inference: one step ----------------------------------------------------------------------
+    @torch.no_grad()
+    def step(
+        self, images: dict[str, Tensor], state: Tensor, rec_state: dict[str, Tensor] | None, predict_images: bool
+    ) -> tuple[Tensor, dict[str, Tensor], dict[str, Tensor]]:
+        """One 10 Hz step: images[side] (B, 3, H, W) in [0, 1], state (B, S) in [-1, 1].
+
+        Returns (action (B, A) in [-1, 1], the recurrent state to carry, the step's trace)."""
+        b = state.shape[0]
+        if rec_state is None:
+            rec_state = self.initial_state(b, state.device)
+        enc = {s: self._encode_points(s, images[s].float()) for s in SIDES}
+        state01 = to_unit_range(state.float())
+        sides = self._split_state(state01)
+        x = {s: torch.cat([enc[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}
+        proj = self.project_inputs(x["left"], x["right"])
+        h_l, h_r, new_state, extra = self.recurrent_step(proj, rec_state)
+        (sl, al, pl), (sr, ar, pr) = self.heads["left"](h_l), self.heads["right"](h_r)
+        action = from_unit_range(self._merge_action(al, ar))
+        trace = dict(new_state)
+        trace.update(extra)
+        trace.update(
+            {
+                "left_points": enc["left"],
+                "right_points": enc["right"],
+                "left_points_pred": pl,
+                "right_points_pred": pr,
+                "state_pred": self._merge_state(sl, sr, state.shape[-1]),
+                "action_pred": self._merge_action(al, ar),
+            }
+        )
+        if predict_images:
+            trace["left_image_pred"] = self._predict_images("left", images["left"].float(), pl)
+            trace["right_image_pred"] = self._predict_images("right", images["right"].float(), pr)
+        return action, new_state, trace

@@ -1,0 +1,1 @@
+"""`single_sarnn`: the single-LSTM SARNN baseline (the seed paper's Fig. 4)."""
