@@ -7,9 +7,12 @@
   0.30 m, forearm 0.25 m), not the vendor's drawings. Frame: x forward (towards the table),
   y to the robot's left, z up; the torso stands on the floor behind the table.
 
-  Arms: 7 joints each, `<side>_joint_1..7`: shoulder pitch (y), shoulder roll (x), upper-arm
-  yaw (z), elbow (y), forearm rotation (z), wrist flexion (x), wrist deviation (about the palm
-  normal). Joint 7 is held at 0; the task records and commands joints 1..6 (paper section V-A).
+  Arms: 7 joints each. Along the chain: shoulder pitch `joint_1` (y), shoulder roll `joint_2` (x),
+  upper-arm rotation `joint_7` (z), elbow `joint_3` (y), forearm rotation `joint_4` (z), wrist
+  flexion `joint_5` (x), wrist deviation `joint_6` (about the palm normal). The task records and
+  commands joints 1..6 (paper section V-A: 6 arm joints per side); joint 7, the redundant
+  upper-arm rotation, is held at 0, which leaves an anthropomorphic 6-DoF arm (3 positioning
+  joints and a spherical wrist: its three axes meet at the wrist centre).
   The right arm mirrors the left through the sagittal plane: its x and z axes are negated, so
   equal joint values give mirror-image poses and both arms share the same ranges.
 
@@ -96,21 +99,21 @@
         <inertial pos="0 0 0" mass="0.5" diaginertia="0.001 0.001 0.001"/>
         <joint name="left_joint_2" class="shoulder" axis="1 0 0" range="-0.6 1.6"/>
         <body name="left_upper_arm_link" gravcomp="1">
-          <joint name="left_joint_3" class="shoulder" axis="0 0 1" range="-1.5 1.5"/>
+          <joint name="left_joint_7" class="shoulder" axis="0 0 1" range="-1.5 1.5"/>
           <geom class="visual_link" fromto="0 0 -0.04 0 0 -0.27" size="0.045" mass="2.0"/>
           <body name="left_forearm_link" pos="0 0 -0.3" gravcomp="1">
-            <joint name="left_joint_4" class="elbow" axis="0 1 0" range="-2.4 0"/>
+            <joint name="left_joint_3" class="elbow" axis="0 1 0" range="-2.4 0"/>
             <geom class="visual_joint" type="sphere" size="0.045"/>
             <geom class="visual_link" fromto="0 0 -0.02 0 0 -0.23" size="0.035" mass="1.2"/>
             <body name="left_wrist_link" pos="0 0 -0.25" gravcomp="1">
               <inertial pos="0 0 0" mass="0.2" diaginertia="0.0003 0.0003 0.0003"/>
-              <joint name="left_joint_5" class="wrist" axis="0 0 1" range="-1.6 1.6"/>
+              <joint name="left_joint_4" class="wrist" axis="0 0 1" range="-1.6 1.6"/>
               <geom class="visual_joint" type="sphere" size="0.035"/>
               <body name="left_wrist_pitch_link" gravcomp="1">
                 <inertial pos="0 0 0" mass="0.2" diaginertia="0.0003 0.0003 0.0003"/>
-                <joint name="left_joint_6" class="wrist" axis="1 0 0" range="-1.2 1.2"/>
+                <joint name="left_joint_5" class="wrist" axis="1 0 0" range="-1.2 1.2"/>
                 <body name="left_hand" gravcomp="1">
-                  <joint name="left_joint_7" class="wrist" axis="0 1 0" range="-0.5 0.5"/>
+                  <joint name="left_joint_6" class="wrist" axis="0 1 0" range="-0.8 0.8"/>
                   <geom name="left_palm" class="palm" pos="0 0 -0.06"/>
                   <site name="left_palm_site" class="palm_site" pos="0 -0.012 -0.06"/>
                   <geom class="thumb" fromto="0.045 -0.01 -0.03 0.05 -0.02 -0.09"/>
@@ -149,21 +152,21 @@
         <inertial pos="0 0 0" mass="0.5" diaginertia="0.001 0.001 0.001"/>
         <joint name="right_joint_2" class="shoulder" axis="-1 0 0" range="-0.6 1.6"/>
         <body name="right_upper_arm_link" gravcomp="1">
-          <joint name="right_joint_3" class="shoulder" axis="0 0 -1" range="-1.5 1.5"/>
+          <joint name="right_joint_7" class="shoulder" axis="0 0 -1" range="-1.5 1.5"/>
           <geom class="visual_link" fromto="0 0 -0.04 0 0 -0.27" size="0.045" mass="2.0"/>
           <body name="right_forearm_link" pos="0 0 -0.3" gravcomp="1">
-            <joint name="right_joint_4" class="elbow" axis="0 1 0" range="-2.4 0"/>
+            <joint name="right_joint_3" class="elbow" axis="0 1 0" range="-2.4 0"/>
             <geom class="visual_joint" type="sphere" size="0.045"/>
             <geom class="visual_link" fromto="0 0 -0.02 0 0 -0.23" size="0.035" mass="1.2"/>
             <body name="right_wrist_link" pos="0 0 -0.25" gravcomp="1">
               <inertial pos="0 0 0" mass="0.2" diaginertia="0.0003 0.0003 0.0003"/>
-              <joint name="right_joint_5" class="wrist" axis="0 0 -1" range="-1.6 1.6"/>
+              <joint name="right_joint_4" class="wrist" axis="0 0 -1" range="-1.6 1.6"/>
               <geom class="visual_joint" type="sphere" size="0.035"/>
               <body name="right_wrist_pitch_link" gravcomp="1">
                 <inertial pos="0 0 0" mass="0.2" diaginertia="0.0003 0.0003 0.0003"/>
-                <joint name="right_joint_6" class="wrist" axis="-1 0 0" range="-1.2 1.2"/>
+                <joint name="right_joint_5" class="wrist" axis="-1 0 0" range="-1.2 1.2"/>
                 <body name="right_hand" gravcomp="1">
-                  <joint name="right_joint_7" class="wrist" axis="0 1 0" range="-0.5 0.5"/>
+                  <joint name="right_joint_6" class="wrist" axis="0 1 0" range="-0.8 0.8"/>
                   <geom name="right_palm" class="palm" pos="0 0 -0.06"/>
                   <site name="right_palm_site" class="palm_site" pos="0 0.012 -0.06"/>
                   <geom class="thumb" fromto="0.045 0.01 -0.03 0.05 0.02 -0.09"/>
@@ -199,18 +202,18 @@
   <actuator>
     <position name="left_joint_1" class="shoulder" joint="left_joint_1" ctrlrange="-2.6 0.8"/>
     <position name="left_joint_2" class="shoulder" joint="left_joint_2" ctrlrange="-0.6 1.6"/>
-    <position name="left_joint_3" class="shoulder" joint="left_joint_3" ctrlrange="-1.5 1.5"/>
-    <position name="left_joint_4" class="elbow" joint="left_joint_4" ctrlrange="-2.4 0"/>
-    <position name="left_joint_5" class="wrist" joint="left_joint_5" ctrlrange="-1.6 1.6"/>
-    <position name="left_joint_6" class="wrist" joint="left_joint_6" ctrlrange="-1.2 1.2"/>
-    <position name="left_joint_7" class="wrist" joint="left_joint_7" ctrlrange="-0.5 0.5"/>
+    <position name="left_joint_3" class="elbow" joint="left_joint_3" ctrlrange="-2.4 0"/>
+    <position name="left_joint_4" class="wrist" joint="left_joint_4" ctrlrange="-1.6 1.6"/>
+    <position name="left_joint_5" class="wrist" joint="left_joint_5" ctrlrange="-1.2 1.2"/>
+    <position name="left_joint_6" class="wrist" joint="left_joint_6" ctrlrange="-0.8 0.8"/>
+    <position name="left_joint_7" class="shoulder" joint="left_joint_7" ctrlrange="-1.5 1.5"/>
     <position name="right_joint_1" class="shoulder" joint="right_joint_1" ctrlrange="-2.6 0.8"/>
     <position name="right_joint_2" class="shoulder" joint="right_joint_2" ctrlrange="-0.6 1.6"/>
-    <position name="right_joint_3" class="shoulder" joint="right_joint_3" ctrlrange="-1.5 1.5"/>
-    <position name="right_joint_4" class="elbow" joint="right_joint_4" ctrlrange="-2.4 0"/>
-    <position name="right_joint_5" class="wrist" joint="right_joint_5" ctrlrange="-1.6 1.6"/>
-    <position name="right_joint_6" class="wrist" joint="right_joint_6" ctrlrange="-1.2 1.2"/>
-    <position name="right_joint_7" class="wrist" joint="right_joint_7" ctrlrange="-0.5 0.5"/>
+    <position name="right_joint_3" class="elbow" joint="right_joint_3" ctrlrange="-2.4 0"/>
+    <position name="right_joint_4" class="wrist" joint="right_joint_4" ctrlrange="-1.6 1.6"/>
+    <position name="right_joint_5" class="wrist" joint="right_joint_5" ctrlrange="-1.2 1.2"/>
+    <position name="right_joint_6" class="wrist" joint="right_joint_6" ctrlrange="-0.8 0.8"/>
+    <position name="right_joint_7" class="shoulder" joint="right_joint_7" ctrlrange="-1.5 1.5"/>
   </actuator>
 
   <sensor>
