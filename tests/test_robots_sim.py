@@ -1,0 +1,129 @@
+"""The sim robots as LeRobot robots, driven by stock LeRobot commands (console scripts)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lerobot_hdpl  # noqa: F401
+from lerobot.robots.utils import make_robot_from_config
+from lerobot.teleoperators.utils import make_teleoperator_from_config
+from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig, names, sim_registry
+from lerobot_hdpl.teleoperators import BimanualKeyboardConfig, BimanualScriptedConfig
+
+BIN = Path(sys.executable).parent
+
+
+def _has_env(gym_id: str) -> bool:
+    import gymnasium as gym
+
+    import lerobot_hdpl.envs  # noqa: F401
+
+    return gym_id in gym.registry
+
+
+needs_airec = pytest.mark.skipif(not _has_env("lerobot_hdpl/AirecBoxLift-v0"), reason="AIREC sim not available yet")
+
+
+@pytest.fixture
+def tomm_robot():
+    robot = make_robot_from_config(TommSimConfig(id="test_tomm", auto_reset=True))
+    robot.connect()
+    yield robot
+    if robot.is_connected:
+        robot.disconnect()
+
+
+def test_features_before_connect():
+    robot = make_robot_from_config(TommSimConfig(id="features"))
+    assert not robot.is_connected
+    obs = robot.observation_features
+    assert [k for k, v in obs.items() if v is float] == names.TOMM_STATE_NAMES
+    assert obs["left"] == obs["right"] == (64, 64, 3)
+    assert list(robot.action_features) == names.TOMM_ACTION_NAMES
+    airec = make_robot_from_config(AirecSimConfig(id="features"))
+    assert len([k for k, v in airec.observation_features.items() if v is float]) == 28
+    assert len(airec.action_features) == 12
+
+
+def test_scripted_teleop_drives_the_sim_and_auto_resets(tomm_robot):
+    teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id="test_tomm"))
+    teleop.connect()
+    assert sim_registry.lookup("test_tomm") is tomm_robot
+    obs = tomm_robot.get_observation()
+    assert obs["left"].dtype == np.uint8 and obs["left"].shape == (64, 64, 3)
+    for _ in range(180):
+        sent = tomm_robot.send_action(teleop.get_action())
+    assert set(sent) == set(names.TOMM_ACTION_NAMES)
+    assert tomm_robot.final_info["outcome"] == "success"
+    assert tomm_robot.episodes_started == 2 and tomm_robot.episode_steps == 0  # the next episode began
+    teleop.disconnect()
+
+
+def test_send_action_rejects_missing_names(tomm_robot):
+    with pytest.raises(KeyError, match="missing"):
+        tomm_robot.send_action({"left_hand_x": 0.0})
+
+
+def test_keyboard_teleop_starts_from_the_hands(tomm_robot, monkeypatch):
+    teleop = make_teleoperator_from_config(BimanualKeyboardConfig(robot_id="test_tomm", step_m=0.01))
+    teleop.backend = "fake"  # as if a listener were running
+    obs = tomm_robot.get_observation()
+    teleop._on_press("w")
+    action = teleop.get_action()
+    assert action["left_hand_x"] == pytest.approx(obs["left_hand_x"] + 0.01)
+    assert action["right_hand_x"] == pytest.approx(obs["right_hand_x"] + 0.01)
+    tomm_robot.send_action(action)
+    teleop._on_release("w")
+    again = teleop.get_action()
+    assert again["left_hand_x"] == pytest.approx(action["left_hand_x"])  # released: holds
+
+
+def _run(cmd: list[str], tmp_path: Path, timeout: int = 240) -> subprocess.CompletedProcess:
+    env = {**os.environ, "HF_LEROBOT_HOME": str(tmp_path / "home"), "HF_HUB_OFFLINE": "1"}
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return proc
+
+
+def test_stock_lerobot_record_and_replay(tmp_path):
+    """`lerobot-record --robot.type=tomm_sim --teleop.type=bimanual_scripted` -> stock reader -> replay."""
+    from lerobot.datasets import LeRobotDataset
+
+    root = tmp_path / "rec"
+    _run([str(BIN / "lerobot-record"), "--robot.type=tomm_sim", "--robot.id=rec",
+          "--teleop.type=bimanual_scripted", "--dataset.repo_id=test/tomm_record", f"--dataset.root={root}",
+          "--dataset.num_episodes=2", "--dataset.episode_time_s=1.2", "--dataset.reset_time_s=0.3",
+          "--dataset.fps=10", "--dataset.single_task=Lift the box with both hands",
+          "--dataset.push_to_hub=false", "--dataset.video=false", "--play_sounds=false",
+          "--dataset.no_stamp=true"], tmp_path)
+    ds = LeRobotDataset("test/tomm_record", root=root)
+    assert ds.num_episodes == 2 and ds.meta.robot_type == "tomm_sim"
+    assert ds.features["observation.state"]["names"] == names.TOMM_STATE_NAMES
+    assert ds.features["action"]["names"] == names.TOMM_ACTION_NAMES
+    item = ds[0]
+    assert item["observation.images.left"].shape == (3, 64, 64)
+    assert item["task"] == "Lift the box with both hands"
+    _run([str(BIN / "lerobot-replay"), "--robot.type=tomm_sim", "--robot.id=replay",
+          "--dataset.repo_id=test/tomm_record", f"--dataset.root={root}", "--dataset.episode=1",
+          "--dataset.fps=100", "--play_sounds=false"], tmp_path)
+
+
+@needs_airec
+def test_airec_sim_connects_and_steps():
+    robot = make_robot_from_config(AirecSimConfig(id="test_airec"))
+    robot.connect()
+    try:
+        teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id="test_airec"))
+        teleop.connect()
+        for _ in range(5):
+            robot.send_action(teleop.get_action())
+        obs = robot.get_observation()
+        assert set(names.AIREC_STATE_NAMES) <= set(obs)
+    finally:
+        robot.disconnect()
