@@ -198,6 +198,33 @@ class SarnnCore(nn.Module):
         return torch.stack(outs).sum() if reduce_sum else torch.cat(outs)
 
     # --- training: whole sequences ---------------------------------------------------------------
+    def rollout(self, images: dict[str, Tensor], state01: Tensor) -> dict:
+        """Run a sequence from the zero state: images[side] (B, T, 3, H, W), state01 (B, T, S) in [0, 1].
+
+        Returns {"points": {side: encoded points (B, T, k, 2)}, "outs": {side: (next state, action,
+        next points) each (B, T, ...)}, "hidden": {side: (B, T, hidden)}}. Encoders run on all frames at
+        once; only the recurrence loops over time."""
+        b, t = state01.shape[:2]
+        device = state01.device
+        flat = {s: x.reshape(b * t, *x.shape[2:]) for s, x in images.items()}
+        enc_points = {
+            s: self._chunked(lambda x, s=s: self._encode_points(s, x), flat[s]).reshape(b, t, self.k, 2)
+            for s in SIDES
+        }
+        with self._no_autocast(device):
+            state_sides = self._split_state(state01)
+            x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
+            proj = self.project_inputs(x["left"], x["right"])
+            st = self.initial_state(b, device)
+            hs = {s: [] for s in SIDES}
+            for step in range(t):
+                h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
+                hs["left"].append(h_l)
+                hs["right"].append(h_r)
+            hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
+            outs = {s: self.heads[s](hidden[s]) for s in SIDES}
+        return {"points": enc_points, "outs": outs, "hidden": hidden}
+
     def forward_sequence(
         self,
         images: dict[str, Tensor],
@@ -225,24 +252,10 @@ class SarnnCore(nn.Module):
             noisy_state = state01 + torch.randn_like(state01) * cfg.input_noise_std
             noisy_images = {s: x + torch.randn_like(x) * cfg.input_noise_std for s, x in noisy_images.items()}
 
-        flat = {s: x.reshape(b * t, *x.shape[2:]) for s, x in noisy_images.items()}
-        enc_points = {
-            s: self._chunked(lambda x, s=s: self._encode_points(s, x), flat[s]).reshape(b, t, self.k, 2)
-            for s in SIDES
-        }
+        roll = self.rollout(noisy_images, noisy_state)
+        enc_points, outs = roll["points"], roll["outs"]
 
         with self._no_autocast(device):
-            state_sides = self._split_state(noisy_state)
-            x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
-            proj = self.project_inputs(x["left"], x["right"])
-            st = self.initial_state(b, device)
-            hs = {s: [] for s in SIDES}
-            for step in range(t):
-                h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
-                hs["left"].append(h_l)
-                hs["right"].append(h_r)
-            outs = {s: self.heads[s](torch.stack(hs[s], dim=1)) for s in SIDES}
-
             valid_next = ~state_pad[:, 1:]  # (B, T-1): t+1 is a real frame
             valid_action = ~action_pad
             target_state = self._split_state(state01)
@@ -268,7 +281,7 @@ class SarnnCore(nn.Module):
                 image_sse = image_sse + self._chunked(
                     lambda a, p, y, s=s: self._image_sse(s, a, p, y).reshape(1), src, pts, tgt, reduce_sum=True
                 ).sum()
-            losses["image_loss"] = image_sse / (2 * n_valid * tgt[0].numel())
+            losses["image_loss"] = image_sse / (2 * n_valid * images["left"][0, 0].numel())
         else:
             losses["image_loss"] = image_sse
 

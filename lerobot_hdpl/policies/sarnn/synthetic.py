@@ -24,7 +24,9 @@ def make_config(kind: str = "hierarchical_sarnn", state_dim: int = 10, action_di
     cls = {"hierarchical_sarnn": HierarchicalSarnnConfig, "single_sarnn": SingleSarnnConfig}[kind]
     inputs, outputs = features(state_dim, action_dim, image)
     kw.setdefault("device", "cpu")
-    return cls(input_features=inputs, output_features=outputs, **kw)
+    kw.setdefault("input_features", inputs)
+    kw.setdefault("output_features", outputs)
+    return cls(**kw)
 
 
 def make_policy(kind: str = "hierarchical_sarnn", **kw):

@@ -1,0 +1,339 @@
+"""The two SARNN policies: registration, shapes, side split, Eq. 1 / Eq. 2, masking, reset, save/load, bad input."""
+
+import pytest
+import torch
+
+import lerobot_hdpl  # noqa: F401  (registers the policy types)
+from lerobot.configs import PreTrainedConfig
+from lerobot.datasets import EpisodeAwareSampler
+from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+
+from lerobot_hdpl.policies.sarnn.core import to_unit_range
+from lerobot_hdpl.policies.sarnn.synthetic import make_config, make_policy, sequence_batch, step_batch
+
+KINDS = ["hierarchical_sarnn", "single_sarnn"]
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
+# --- registration and LeRobot plumbing -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_lerobot_finds_config_policy_and_processors_by_name(kind):
+    assert kind in PreTrainedConfig.get_known_choices()
+    cls = get_policy_class(kind)
+    assert cls.__name__ == {"hierarchical_sarnn": "HierarchicalSarnnPolicy", "single_sarnn": "SingleSarnnPolicy"}[kind]
+    pre, post = make_pre_post_processors(make_config(kind))
+    assert any("normalizer" in type(s).__name__.lower() for s in pre.steps)
+    assert any("unnormalizer" in type(s).__name__.lower() for s in post.steps)
+
+
+def test_sequences_start_only_at_each_episode_first_frame():
+    cfg = make_config(sequence_length=180)
+    assert cfg.observation_delta_indices == list(range(180)) == cfg.action_delta_indices
+    # lerobot-train builds this sampler with the config's drop_n_last_frames.
+    sampler = EpisodeAwareSampler([0, 180, 360], [180, 360, 540], drop_n_last_frames=cfg.drop_n_last_frames)
+    assert sorted(sampler) == [0, 180, 360]
+    windows = make_config(sequence_length=20, start_at_episode_start=False)
+    assert windows.drop_n_last_frames == 0
+
+
+def test_paper_defaults():
+    cfg = make_config()
+    assert (cfg.side_hidden_size, cfg.union_hidden_size, cfg.union_mode) == (50, 20, "replace")
+    assert (cfg.k_points, cfg.temperature, cfg.heatmap_size) == (5, 1e-4, 0.1)
+    assert (cfg.image_loss_weight, cfg.state_loss_weight, cfg.action_loss_weight, cfg.point_loss_weight) == (
+        0.1,
+        1.0,
+        1.0,
+        0.1,
+    )
+    assert cfg.input_noise_std == 0.1
+    opt = cfg.get_optimizer_preset()
+    assert type(opt).__name__ == "AdamConfig" and opt.eps == 1e-7
+
+
+def test_min_max_range_maps_to_the_papers_unit_range():
+    assert to_unit_range(torch.tensor([-1.0, 0.0, 1.0])).tolist() == [0.0, 0.5, 1.0]
+
+
+# --- shapes and side split ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("dims", [(10, 6), (28, 12)])  # TOMM, AIREC
+def test_shapes(kind, dims):
+    s, a = dims
+    policy = make_policy(kind, state_dim=s, action_dim=a, conv_bf16=False)
+    batch = sequence_batch(b=2, t=5, state_dim=s, action_dim=a)
+    policy.train()
+    loss, info = policy.forward(batch)
+    assert loss.dim() == 0 and torch.isfinite(loss)
+    assert {"state_loss", "action_loss", "point_loss", "image_loss"} <= set(info)
+    loss.backward()
+    policy.reset()
+    action = policy.select_action(step_batch(batch, 0))
+    assert action.shape == (2, a)
+    last = policy.last_step
+    assert last["left_points"].shape == (2, 5, 2) and last["right_points_pred"].shape == (2, 5, 2)
+    assert last["state_pred"].shape == (2, s) and last["action_pred"].shape == (2, a)
+    assert "left_image_pred" not in last  # not computed unless asked for
+    assert policy.predict_action_chunk(step_batch(batch, 1)).shape == (2, 1, a)
+
+
+def test_hierarchical_trace_holds_left_right_union_states_and_images_when_asked():
+    policy = make_policy(record_trace=True, predict_images_at_inference=True)
+    batch = sequence_batch(b=1, t=4)
+    for t in range(4):
+        policy.select_action(step_batch(batch, t))
+    stacked = policy.stacked_trace()
+    for key, n in [("left_h", 50), ("left_c", 50), ("right_h", 50), ("right_c", 50), ("union_h", 20), ("union_c", 20)]:
+        assert stacked[key].shape == (4, 1, n)
+    assert stacked["left_image_pred"].shape == (4, 1, 3, 64, 64)
+    policy.reset()
+    assert policy.trace == [] and policy.last_step is None
+
+
+def test_default_side_split_is_halves_and_custom_split_is_honoured():
+    assert make_config(state_dim=28, action_dim=12).side_split() == {
+        "left_state": list(range(14)),
+        "right_state": list(range(14, 28)),
+        "left_action": list(range(6)),
+        "right_action": list(range(6, 12)),
+    }
+    cfg = make_config(
+        left_state_indices=[0, 2, 4, 6, 8],
+        right_state_indices=[1, 3, 5, 7, 9],
+        left_action_indices=[0, 2, 4],
+        right_action_indices=[1, 3, 5],
+    )
+    policy = make_policy(**{k: getattr(cfg, k) for k in ("left_state_indices", "right_state_indices", "left_action_indices", "right_action_indices")})
+    # The left LSTM's inputs are its 10 point coordinates and the 5 even state entries.
+    assert policy.model.left_lstm.input_size == 15
+    batch = sequence_batch(b=1, t=3)
+    assert policy.select_action(step_batch(batch, 0)).shape == (1, 6)
+
+
+# --- Eq. 1 and Eq. 2 -----------------------------------------------------------------------------------
+
+
+def test_eq1_side_lstms_are_two_lstms_each_on_its_own_side():
+    """Eq. 1: h_t^l, c_t^l = LSTM_Left(s_t^l, h_{t-1}^l); the right side with its own LSTM_Right."""
+    core = make_policy(conv_bf16=False).model
+    b = 3
+    x_l, x_r = torch.randn(b, 15), torch.randn(b, 15)
+    state = {k: torch.randn(b, v.shape[-1]) for k, v in core.initial_state(b, torch.device("cpu")).items()}
+    (h_l, c_l), (h_r, c_r) = core.eq1_side_lstms(core.project_inputs(x_l, x_r), state)
+    ref_l = core.left_lstm(x_l, (state["left_h"], state["left_c"]))
+    ref_r = core.right_lstm(x_r, (state["right_h"], state["right_c"]))
+    torch.testing.assert_close((h_l, c_l), ref_l)
+    torch.testing.assert_close((h_r, c_r), ref_r)
+    assert core.left_lstm.weight_ih.data_ptr() != core.right_lstm.weight_ih.data_ptr()
+
+
+def test_eq2_union_predicts_the_cell_states_both_sides_continue_from():
+    """Eq. 2: x^u = [c^l, c^r]; x^_{t+1}, h^u = LSTM_Union(x^u, h^u_{t-1}); c^_{t+1}^l, c^_{t+1}^r = Split(x^_{t+1})."""
+    core = make_policy(conv_bf16=False).model
+    b = 2
+    c_l, c_r, u_h, u_c = torch.randn(b, 50), torch.randn(b, 50), torch.randn(b, 20), torch.randn(b, 20)
+    c_hat_l, c_hat_r, new_h, new_c = core.eq2_union(c_l, c_r, u_h, u_c)
+    ref_h, ref_c = core.union_lstm(torch.cat([c_l, c_r], -1), (u_h, u_c))
+    ref = core.union_readout(ref_h)
+    torch.testing.assert_close((new_h, new_c), (ref_h, ref_c))
+    torch.testing.assert_close(torch.cat([c_hat_l, c_hat_r], -1), ref)
+    # "replace" (default): the next step's side cell states are the Union-LSTM's prediction.
+    state = core.initial_state(b, torch.device("cpu"))
+    proj = core.project_inputs(torch.randn(b, 15), torch.randn(b, 15))
+    _, _, new_state, extra = core.recurrent_step(proj, state)
+    torch.testing.assert_close(new_state["left_c"], extra["left_c_hat"])
+    torch.testing.assert_close(new_state["right_c"], extra["right_c_hat"])
+
+
+def _left_output_grads_wrt_right_inputs(policy, t_out: int, t_len: int = 5):
+    """Gradient of every left-side prediction at step t_out w.r.t. right images/state at each step."""
+    core = policy.model
+    policy.eval()
+    batch = sequence_batch(b=2, t=t_len, seed=1)
+    images = {s: batch[f"observation.images.{s}"].clone().requires_grad_(True) for s in ("left", "right")}
+    state01 = to_unit_range(batch["observation.state"]).clone().requires_grad_(True)
+    roll = core.rollout(images, state01)
+    left_state, left_action, left_points = roll["outs"]["left"]
+    total = left_state[:, t_out].sum() + left_action[:, t_out].sum() + left_points[:, t_out].sum()
+    g_img, g_state = torch.autograd.grad(total, [images["right"], state01], allow_unused=True)
+    g_img = torch.zeros_like(images["right"]) if g_img is None else g_img
+    right_idx = core.right_state_idx
+    per_step = g_img.abs().flatten(2).sum(-1).sum(0) + g_state[..., right_idx].abs().sum(-1).sum(0)
+    left_idx = core.left_state_idx
+    own = g_state[..., left_idx].abs().sum(-1).sum(0)
+    return per_step, own  # (T,) each
+
+
+def test_left_lstm_sees_right_inputs_only_through_the_union():
+    """Eq. 1 + Eq. 2: right inputs reach the left predictions only via the Union-LSTM, one step later."""
+    t_out = 3
+    policy = make_policy(conv_bf16=False)
+    per_step, own = _left_output_grads_wrt_right_inputs(policy, t_out)
+    assert (per_step[t_out:] == 0).all()  # nothing from the same or later steps
+    assert (per_step[:t_out] > 0).all()  # earlier steps reach it through the union's cell states
+    assert own[t_out] > 0
+
+    with torch.no_grad():  # cut the union's readout: no path left at all
+        policy.model.union_readout.weight.zero_()
+    per_step, _ = _left_output_grads_wrt_right_inputs(policy, t_out)
+    assert (per_step == 0).all()
+
+    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy(conv_bf16=False, union_mode="off"), t_out)
+    assert (per_step == 0).all()
+
+
+def test_single_lstm_mixes_both_sides_at_once():
+    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy("single_sarnn", conv_bf16=False), 3)
+    assert (per_step[: 3 + 1] > 0).all()
+
+
+# --- training path vs inference path, reset, masking ------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_select_action_steps_match_the_batched_training_rollout(kind):
+    policy = make_policy(kind, conv_bf16=False)
+    policy.eval()
+    batch = sequence_batch(b=2, t=6)
+    with torch.no_grad():
+        roll = policy.model.rollout(
+            {s: batch[f"observation.images.{s}"] for s in ("left", "right")}, to_unit_range(batch["observation.state"])
+        )
+    policy.reset()
+    for t in range(6):
+        policy.select_action(step_batch(batch, t))
+        torch.testing.assert_close(policy.last_step["left_points_pred"], roll["outs"]["left"][2][:, t], atol=1e-5, rtol=1e-4)
+        torch.testing.assert_close(policy.last_step["state_pred"][:, 5:], roll["outs"]["right"][0][:, t], atol=1e-5, rtol=1e-4)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_reset_reproduces_an_episode(kind):
+    policy = make_policy(kind)
+    batch = sequence_batch(b=1, t=8)
+
+    def episode():
+        policy.reset()
+        return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(8)])
+
+    first = episode()
+    torch.testing.assert_close(episode(), first, rtol=0, atol=0)
+    # Without reset the state carries over and the same observations give other actions.
+    carried = torch.stack([policy.select_action(step_batch(batch, t)) for t in range(8)])
+    assert not torch.equal(carried, first)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_losses_ignore_padded_frames(kind):
+    policy = make_policy(kind, conv_bf16=False)
+    policy.eval()  # no input noise: the loss is a function of the batch
+    batch = sequence_batch(b=2, t=6)
+    for key in ("observation.state_is_pad", "action_is_pad"):
+        batch[key][0, 4:] = True
+    loss, info = policy.forward(batch)
+    perturbed = {k: v.clone() for k, v in batch.items()}
+    for key in ("observation.images.left", "observation.images.right", "observation.state", "action"):
+        perturbed[key][0, 4:] = perturbed[key][0, 4:].flip(-1) * 0.5
+    loss2, info2 = policy.forward(perturbed)
+    assert info2 == pytest.approx(info, abs=1e-6)
+    # ... while the same change on real frames does change it.
+    perturbed["observation.state"][0, 2] += 0.5
+    assert policy.forward(perturbed)[0].item() != pytest.approx(loss.item(), abs=1e-6)
+    # All frames padded: the loss is zero, never NaN.
+    for key in ("observation.state_is_pad", "action_is_pad"):
+        batch[key][:] = True
+    assert policy.forward(batch)[0].item() == 0.0
+
+
+def test_point_loss_ramps_in_with_optimizer_steps():
+    policy = make_policy(point_loss_ramp_steps=4)
+    assert policy.point_loss_weight() == 0.0
+    for _ in range(2):
+        policy.update()
+    assert policy.point_loss_weight() == pytest.approx(0.05)
+    for _ in range(10):
+        policy.update()
+    assert policy.point_loss_weight() == pytest.approx(0.1)
+
+
+# --- checkpoints -----------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_save_pretrained_from_pretrained_equality(kind, tmp_path):
+    policy = make_policy(kind, sequence_length=7, union_mode="add") if kind == "hierarchical_sarnn" else make_policy(kind, hidden_size=64)
+    policy.train_steps += 3
+    policy.save_pretrained(tmp_path)
+    loaded = get_policy_class(kind).from_pretrained(tmp_path)
+    assert loaded.config == policy.config
+    sd, sd2 = policy.state_dict(), loaded.state_dict()
+    assert sd.keys() == sd2.keys()
+    for k in sd:
+        assert torch.equal(sd[k], sd2[k]), k
+    batch = sequence_batch(b=1, t=3)
+    policy.reset()
+    loaded.reset()
+    for t in range(3):
+        assert torch.equal(policy.select_action(step_batch(batch, t)), loaded.select_action(step_batch(batch, t)))
+
+
+# --- bad input -----------------------------------------------------------------------------------------
+
+
+def test_missing_image_key_is_named():
+    policy = make_policy()
+    obs = step_batch(sequence_batch(b=1, t=1), 0)
+    del obs["observation.images.right"]
+    with pytest.raises(KeyError, match="right image 'observation.images.right'"):
+        policy.select_action(obs)
+    inputs = dict(make_config().input_features)
+    del inputs["observation.images.left"]
+    with pytest.raises(ValueError, match="left image key 'observation.images.left'"):
+        make_config(input_features=inputs).validate_features()
+
+
+def test_state_size_must_fit_the_side_split():
+    with pytest.raises(ValueError, match="cannot be split"):
+        make_policy(state_dim=9)
+    with pytest.raises(ValueError, match="out of range"):
+        make_policy(left_state_indices=[0, 1, 2, 3, 4], right_state_indices=[5, 6, 7, 8, 10])
+    policy = make_policy()
+    obs = step_batch(sequence_batch(b=1, t=1, state_dim=12), 0)
+    with pytest.raises(ValueError, match="observation.state"):
+        policy.select_action(obs)
+
+
+def test_image_size_the_encoders_cannot_take():
+    with pytest.raises(ValueError, match="too small"):
+        make_policy(image=(3, 5, 5))
+    policy = make_policy()
+    obs = step_batch(sequence_batch(b=1, t=1, image=(3, 48, 48)), 0)
+    with pytest.raises(ValueError, match="built for"):
+        policy.select_action(obs)
+
+
+def test_nan_observation_is_refused_and_no_nan_action_is_ever_returned():
+    policy = make_policy()
+    obs = step_batch(sequence_batch(b=1, t=1), 0)
+    bad = dict(obs, **{"observation.state": obs["observation.state"].clone()})
+    bad["observation.state"][0, 3] = float("nan")
+    with pytest.raises(ValueError, match="observation.state.*NaN"):
+        policy.select_action(bad)
+    bad = dict(obs, **{"observation.images.left": obs["observation.images.left"].clone()})
+    bad["observation.images.left"][0, 0, 0, 0] = float("nan")
+    with pytest.raises(ValueError, match="observation.images.left.*NaN"):
+        policy.select_action(bad)
+    with torch.no_grad():
+        policy.model.heads["left"].action.bias.fill_(float("nan"))
+    with pytest.raises(RuntimeError, match="non-finite action"):
+        policy.select_action(obs)
