@@ -88,7 +88,7 @@
       <body name="head" pos="-0.1 0 0.66">
         <geom name="head_geom" class="torso" type="sphere" size="0.09"/>
         <geom name="neck_geom" class="visual_joint" type="cylinder" pos="0 0 -0.09" size="0.035 0.05"/>
-        <camera name="head_camera" pos="0.08 0 0.02" xyaxes="0 -1 0 0.75 0 0.66" fovy="40"/>
+        <camera name="head_camera" pos="0.08 0 0.02" xyaxes="0 -1 0 0.69 0 0.72" fovy="42"/>
       </body>
 
     <body name="left_shoulder_link" pos="0 0.19 0.4" gravcomp="1">

@@ -18,7 +18,8 @@
 
   <visual>
     <global offwidth="128" offheight="64"/>
-    <quality shadowsize="0"/>
+    <!-- software rendering: no shadow map, no multisampling, coarse tessellation of capsules -->
+    <quality shadowsize="0" offsamples="0" numslices="12" numstacks="6"/>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4"/>
   </visual>
 
