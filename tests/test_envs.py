@@ -1,0 +1,248 @@
+"""The generic box-lifting env through TOMM: registration, Gymnasium checker, seeding, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import lerobot_hdpl  # noqa: F401  (registers everything)
+from lerobot_hdpl.envs import ENVS, conditions
+from lerobot_hdpl.envs.tomm import TOMM_ACTION_HIGH, TOMM_ACTION_LOW, TommBoxLiftEnv
+
+TOMM_ID = "lerobot_hdpl/TommBoxLift-v0"
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = TommBoxLiftEnv(task="box_26cm")
+    yield e
+    e.close()
+
+
+def test_gym_ids_and_registry():
+    assert TOMM_ID in gym.registry
+    assert gym.registry[TOMM_ID].max_episode_steps == 180
+    assert "tomm" in ENVS
+    e = gym.make(TOMM_ID, task="box_22cm")
+    obs, info = e.reset(seed=0)
+    assert info["condition"]["object"] == "cardboard_22cm"
+    assert info["condition"]["taught"] is False
+    assert e.unwrapped.state_names[:5] == ["left_hand_x", "left_hand_y", "left_hand_z", "left_force", "left_proximity"]
+    assert e.unwrapped.action_names == [f"{s}_hand_{a}" for s in ("left", "right") for a in "xyz"]
+    e.close()
+
+
+def test_gymnasium_env_checker():
+    e = gym.make(TOMM_ID, task="taught", disable_env_checker=True)
+    check_env(e.unwrapped, skip_render_check=False)
+    e.close()
+
+
+def test_observation_layout(env):
+    obs, info = env.reset(seed=3)
+    assert set(obs) == {"pixels", "agent_pos"}
+    for side in ("left", "right"):
+        img = obs["pixels"][side]
+        assert img.shape == (64, 64, 3) and img.dtype == np.uint8
+        assert img.std() > 5, "image should show a scene, not a flat colour"
+    assert not np.array_equal(obs["pixels"]["left"], obs["pixels"]["right"])
+    assert obs["agent_pos"].shape == (10,) and obs["agent_pos"].dtype == np.float32
+    assert info["outcome"] == "running" and info["is_success"] is False
+    # Left hand on the robot's left (+y), right hand on its right.
+    assert obs["agent_pos"][1] > 0.1 and obs["agent_pos"][6] < -0.1
+
+
+def test_seed_reproduces_episode_bit_for_bit():
+    rng = np.random.default_rng(7)
+    actions = [rng.uniform(TOMM_ACTION_LOW, TOMM_ACTION_HIGH).astype(np.float32) for _ in range(6)]
+    runs = []
+    for _ in range(2):
+        e = TommBoxLiftEnv(task="taught")
+        obs, _ = e.reset(seed=11)
+        trace = [obs["agent_pos"].copy(), obs["pixels"]["left"].copy(), e.expert_action()]
+        for a in actions:
+            obs, *_ = e.step(a)
+            trace += [obs["agent_pos"].copy(), obs["pixels"]["right"].copy()]
+        runs.append(trace)
+        e.close()
+    for a, b in zip(*runs, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_different_seeds_vary_the_expert(env):
+    env.reset(seed=0)
+    first = [env.unwrapped._expert.action(t) for t in (20, 60, 80)]
+    env.reset(seed=3)  # same condition (3 positions), another repetition
+    second = [env.unwrapped._expert.action(t) for t in (20, 60, 80)]
+    assert env.condition_info["position_index"] == 0 and env.condition_info["repetition"] == 1
+    assert not all(np.allclose(a, b, atol=1e-3) for a, b in zip(first, second, strict=True))
+
+
+def test_options_pick_condition_and_repetition():
+    e = TommBoxLiftEnv(task="taught")
+    _, info = e.reset(seed=123, options={"condition_index": 3, "repetition": 2, "lerobot_new_rollout": True})
+    assert info["condition"]["object"] == "cardboard_32cm"
+    assert info["condition"]["position_index"] == 1
+    assert info["condition"]["repetition"] == 2
+    with pytest.raises(ValueError, match="condition_index"):
+        e.reset(seed=0, options={"condition_index": 6})
+    e.close()
+
+
+def test_taught_cycles_sizes_and_positions():
+    cs = conditions("tomm", "taught")
+    assert len(cs) == 6
+    assert sorted({c.width_m for c in cs}) == [0.26, 0.32]
+    assert {c.position_index for c in cs} == {0, 1, 2}
+    assert all(c.taught for c in cs)
+    assert [c.width_m for c in conditions("tomm", "box_22cm")] == [0.22] * 3
+    with pytest.raises(ValueError, match="unknown tomm task"):
+        conditions("tomm", "box_99cm")
+    with pytest.raises(ValueError, match="unknown robot"):
+        conditions("robby", "taught")
+
+
+@pytest.mark.parametrize("task", ["box_26cm", "box_32cm", "box_22cm"])
+def test_condition_geometry(task):
+    """Each condition's box: the size, mass and position it names, resting on the table."""
+    e = TommBoxLiftEnv(task=task, position_jitter_m=0.0)
+    widths = []
+    for i, c in enumerate(conditions("tomm", task)):
+        e.reset(seed=i)
+        m = e.model
+        g = m.geom("box_geom").id
+        np.testing.assert_allclose(m.geom_size[g], [c.depth_m / 2, c.width_m / 2, c.height_m / 2])
+        assert m.body_mass[m.body("box").id] == pytest.approx(c.mass_kg)
+        pos = e.box_pos
+        np.testing.assert_allclose(pos[:2], c.position, atol=1e-9)
+        assert pos[2] == pytest.approx(e.table_top_z + c.height_m / 2, abs=1e-3)
+        widths.append(c.width_m)
+        # Wider than one hand can span: the palm pad is 9 cm long, 9 cm tall.
+        assert c.width_m > 0.2
+        # Let physics run: the box stays put on the table.
+        for _ in range(3):
+            e.step(e.expert_action() * 0 + np.concatenate(e.robot.ik.forward(e.robot._q)).astype(np.float32))
+        assert np.linalg.norm(e.box_pos - pos) < 2e-3
+    assert len(set(e.condition.position for _ in [0])) == 1
+    assert widths == [float(task[4:6]) / 100] * 3
+    e.close()
+
+
+def test_positions_differ_and_are_off_centre():
+    ys = sorted(c.position[1] for c in conditions("tomm", "box_26cm"))
+    assert len(set(ys)) == 3 and ys[0] < 0 < ys[-1]
+
+
+def test_box_overrides():
+    e = TommBoxLiftEnv(task="box_26cm", box_width=0.30, box_mass=0.5, box_friction=0.7, box_position=(0.6, 0.02),
+                       box_yaw_deg=10.0, box_rgba=(0.1, 0.2, 0.9, 1.0), position_jitter_m=0.0)
+    e.reset(seed=0)
+    m = e.model
+    g = m.geom("box_geom").id
+    assert m.geom_size[g][1] == pytest.approx(0.15)
+    assert m.body_mass[m.body("box").id] == pytest.approx(0.5)
+    assert m.geom_friction[g][0] == pytest.approx(0.7)
+    np.testing.assert_allclose(m.geom_rgba[g], (0.1, 0.2, 0.9, 1.0))
+    np.testing.assert_allclose(e.box_pos[:2], (0.6, 0.02))
+    quat = e.data.qpos[e._box_qpos + 3 : e._box_qpos + 7]
+    assert 2 * np.degrees(np.arctan2(quat[3], quat[0])) == pytest.approx(10.0)
+    e.close()
+    with pytest.raises(TypeError, match="unknown box override"):
+        TommBoxLiftEnv(box_colour=(1, 0, 0, 1))
+    with pytest.raises(ValueError, match="positive"):
+        TommBoxLiftEnv(box_width=-0.1)
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (np.zeros(5), r"shape \(6,\)"),
+        (np.zeros((2, 6)), r"shape \(6,\)"),
+        (np.zeros(12), r"shape \(6,\)"),
+        (np.array([0.5, 0.2, np.nan, 0.5, -0.2, 0.9]), r"NaN or inf in \['left_hand_z'\]"),
+        (np.array([0.5, 0.2, 0.9, np.inf, -0.2, -np.inf]), r"NaN or inf in \['right_hand_x', 'right_hand_z'\]"),
+    ],
+)
+def test_bad_actions_raise_clear_errors(env, bad, match):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(bad)
+
+
+def test_batch_of_one_is_accepted(env):
+    env.reset(seed=0)
+    env.step(env.expert_action()[None, :])
+
+
+def test_out_of_workspace_targets_are_clamped(env):
+    env.reset(seed=0)
+    far = np.array([5.0, 5.0, -3.0, -5.0, -5.0, 9.0], dtype=np.float32)
+    _, _, _, _, info = env.step(far)
+    assert info["action_clamped"] is True
+    np.testing.assert_allclose(env._command, np.clip(far, TOMM_ACTION_LOW, TOMM_ACTION_HIGH))
+    for _ in range(25):
+        obs, *_ = env.step(far)
+    # Hands stay within (reach of) the workspace box; neither sinks into the table.
+    assert obs["agent_pos"][2] > env.table_top_z and obs["agent_pos"][7] > env.table_top_z
+    assert np.all(np.isfinite(obs["agent_pos"]))
+    _, _, _, _, info = env.step(env.expert_action())
+    assert info["action_clamped"] is False
+
+
+def _assert_sane(obs, info):
+    assert np.all(np.isfinite(obs["agent_pos"]))
+    s = obs["agent_pos"]
+    positions = np.r_[s[0:3], s[5:8]]
+    assert np.all(np.abs(positions) < 3.0), "hands flew away"
+    assert np.all(np.abs(s) < 1e5), "forces blew up"
+    assert info["outcome"] in ("running", "success", "force_error", "fail")
+
+
+def test_random_actions_never_crash():
+    e = TommBoxLiftEnv(task="taught")
+    rng = np.random.default_rng(0)
+    for ep in range(2):
+        obs, info = e.reset(seed=ep)
+        for _ in range(180):
+            obs, _, term, trunc, info = e.step(rng.uniform(TOMM_ACTION_LOW - 0.3, TOMM_ACTION_HIGH + 0.3))
+            _assert_sane(obs, info)
+            if term or trunc:
+                break
+        assert term or trunc
+        assert info["unstable"] is False
+    e.close()
+
+
+def test_adversarial_actions_never_crash():
+    """Corner-to-corner jumps every step, hands driven through each other, into the table and the box."""
+    e = TommBoxLiftEnv(task="box_32cm")
+    corners = [TOMM_ACTION_LOW, TOMM_ACTION_HIGH, np.r_[TOMM_ACTION_HIGH[:3], TOMM_ACTION_LOW[3:]]]
+    crossed = np.array([0.55, -0.10, 0.80, 0.55, 0.10, 0.80])  # each hand past the middle, low
+    for sequence in (corners, [crossed, TOMM_ACTION_HIGH]):
+        obs, info = e.reset(seed=1)
+        for t in range(180):
+            obs, _, term, trunc, info = e.step(np.asarray(sequence[t % len(sequence)], dtype=np.float32))
+            _assert_sane(obs, info)
+            if term or trunc:
+                break
+        assert info["outcome"] in ("force_error", "fail")
+        # A finished episode stays finished and keeps returning finite observations.
+        obs, _, term, _, info2 = e.step(np.asarray(crossed, dtype=np.float32))
+        assert term and info2["outcome"] == info["outcome"]
+        _assert_sane(obs, info2)
+    e.close()
+
+
+def test_step_before_reset_is_an_error():
+    e = TommBoxLiftEnv()
+    with pytest.raises(RuntimeError, match="reset"):
+        e.step(np.zeros(6, dtype=np.float32))
+    e.close()
+
+
+def test_render_is_the_head_frame(env):
+    obs, _ = env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (64, 128, 3)
+    assert np.array_equal(frame[:, :64], obs["pixels"]["left"])
+    assert np.array_equal(frame[:, 64:], obs["pixels"]["right"])
