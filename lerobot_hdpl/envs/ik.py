@@ -64,6 +64,9 @@ class DampedLeastSquaresIK:
         self.chains = chains
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
+        self._err = np.zeros(6)
+        self._jacs = [np.zeros((6, len(c.dof_adr))) for c in chains]
+        self._damping = IK_DAMPING**2 * np.eye(6)
 
     def solve(
         self,
@@ -71,33 +74,39 @@ class DampedLeastSquaresIK:
         positions: list[np.ndarray],
         rotations: list[np.ndarray],
         iterations: int = 3,
-        tolerance: float = 1e-4,
+        tolerance: float = 1e-5,
     ) -> list[np.ndarray]:
-        """Joint values for each chain reaching positions[i] with orientation rotations[i] (3x3)."""
+        """Joint values for each chain reaching positions[i] with orientation rotations[i] (3x3).
+
+        Stops early once every chain's weighted pose error is below `tolerance` (a held target then
+        costs one forward-kinematics pass).
+        """
         m, d = self.model, self.data
         qs = [np.array(q, dtype=np.float64) for q in q_init]
+        jacp, jacr, err = self._jacp, self._jacr, self._err
+        damping = self._damping
         for _ in range(iterations):
             for chain, q in zip(self.chains, qs, strict=True):
                 d.qpos[chain.qpos_adr] = q
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
             worst = 0.0
+            steps = []
             for k, chain in enumerate(self.chains):
-                pos = d.site_xpos[chain.site_id]
-                rot = d.site_xmat[chain.site_id].reshape(3, 3)
-                err = np.concatenate(
-                    [positions[k] - pos, IK_ORIENTATION_WEIGHT * _orientation_error(rotations[k], rot)]
-                )
+                err[:3] = positions[k] - d.site_xpos[chain.site_id]
+                err[3:] = IK_ORIENTATION_WEIGHT * _orientation_error(rotations[k], d.site_xmat[chain.site_id].reshape(3, 3))
                 worst = max(worst, float(np.abs(err).max()))
-                mujoco.mj_jacSite(m, d, self._jacp, self._jacr, chain.site_id)
-                jac = np.vstack([self._jacp[:, chain.dof_adr], IK_ORIENTATION_WEIGHT * self._jacr[:, chain.dof_adr]])
-                jjt = jac @ jac.T
-                jjt[np.diag_indices(6)] += IK_DAMPING**2
-                dq = jac.T @ np.linalg.solve(jjt, err)
-                dq = np.clip(dq, -IK_MAX_STEP_RAD, IK_MAX_STEP_RAD)
-                qs[k] = np.clip(qs[k] + dq, chain.lower, chain.upper)
+                mujoco.mj_jacSite(m, d, jacp, jacr, chain.site_id)
+                jac = self._jacs[k]
+                jac[:3] = jacp[:, chain.dof_adr]
+                jac[3:] = jacr[:, chain.dof_adr]
+                jac[3:] *= IK_ORIENTATION_WEIGHT
+                dq = jac.T @ np.linalg.solve(jac @ jac.T + damping, err)
+                steps.append(dq)
             if worst < tolerance:
                 break
+            for k, chain in enumerate(self.chains):
+                qs[k] = np.minimum(np.maximum(qs[k] + np.clip(steps[k], -IK_MAX_STEP_RAD, IK_MAX_STEP_RAD), chain.lower), chain.upper)
         return qs
 
     def forward(self, qs: list[np.ndarray]) -> list[np.ndarray]:
