@@ -71,6 +71,7 @@ PROTOCOLS = {
 
 # Measured with benchmarks/bench_collect.py storage (see the README section on storage).
 DEFAULT_STORAGE = "video"
+STREAMING_ENCODING = False
 
 
 def default_repo_id(robot: str) -> str:
@@ -140,12 +141,81 @@ def _write_json_atomic(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
+CHECKPOINT_DIR = ".hdpl_checkpoint"
+
+
+def _manifest(root: Path) -> dict[str, int]:
+    """Size of every dataset file LeRobot wrote (data, videos, meta), by relative path."""
+    out = {}
+    for top in ("data", "videos", "meta"):
+        for p in sorted((root / top).rglob("*")) if (root / top).exists() else []:
+            if p.is_file() and p.name != PROTOCOL_FILE and not p.name.endswith(".tmp"):
+                out[str(p.relative_to(root))] = p.stat().st_size
+    return out
+
+
+def _checkpoint(root: Path, record: dict) -> None:
+    """Record a finalized state that a later run can return to after a hard kill.
+
+    The meta/ files are copied to `.hdpl_checkpoint/<episodes>/` *before* the sidecar names
+    that copy, and the sidecar is replaced atomically, so at every instant the sidecar points
+    to a complete copy. Files LeRobot writes after a resume go to new data/video files (it
+    never appends to a finalized file), so returning to a checkpoint is: delete the newer
+    files, put meta/ back.
+    """
+    n = len(record["episodes"])
+    snap = root / CHECKPOINT_DIR / str(n)
+    if snap.exists():
+        shutil.rmtree(snap)
+    shutil.copytree(root / "meta", snap / "meta", ignore=shutil.ignore_patterns(PROTOCOL_FILE, "*.tmp"))
+    record["checkpoint"] = {"episodes": n, "snapshot": str(snap.relative_to(root)), "files": _manifest(root)}
+    _write_json_atomic(root / "meta" / PROTOCOL_FILE, record)
+    for old in (root / CHECKPOINT_DIR).iterdir():
+        if old.name != str(n):
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _matches_checkpoint(root: Path, record: dict) -> bool:
+    ckpt = record.get("checkpoint")
+    return ckpt is None or _manifest(root) == ckpt["files"]
+
+
+def _restore_checkpoint(root: Path, record: dict) -> None:
+    """Return the folder to the sidecar's checkpoint: drop newer files, restore meta/."""
+    ckpt = record["checkpoint"]
+    keep = ckpt["files"]
+    for top in ("data", "videos", "images"):
+        for p in sorted((root / top).rglob("*"), reverse=True) if (root / top).exists() else []:
+            rel = str(p.relative_to(root))
+            if p.is_file() and rel not in keep:
+                p.unlink()
+            elif p.is_dir() and not any(p.iterdir()):
+                p.rmdir()
+    for rel, size in keep.items():
+        if not rel.startswith("meta/") and (not (root / rel).is_file() or (root / rel).stat().st_size != size):
+            raise CollectError(f"{root}: {rel} changed after the last checkpoint; cannot recover this folder")
+    snap = root / ckpt["snapshot"] / "meta"
+    for p in (root / "meta").iterdir():
+        if p.name == PROTOCOL_FILE:
+            continue
+        shutil.rmtree(p) if p.is_dir() else p.unlink()
+    shutil.copytree(snap, root / "meta", dirs_exist_ok=True)
+    record["episodes"] = record["episodes"][: ckpt["episodes"]]
+
+
 class _Interrupted(BaseException):
     pass
 
 
 def _raise_interrupted(signum, frame):  # SIGTERM -> the same clean stop as Ctrl-C
     raise _Interrupted()
+
+
+def _writer_kwargs(use_videos: bool) -> dict:
+    """Video: encode while the sim runs (LeRobot's streaming encoder, on the second core)."""
+    if not use_videos:
+        return {}
+    return {"streaming_encoding": STREAMING_ENCODING, "encoder_threads": 1}
 
 
 def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, objects: list[str], use_videos: bool):
@@ -163,8 +233,10 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
         if root.exists():
             root.rmdir()  # empty: LeRobotDataset.create wants to make it
         dataset = LeRobotDataset.create(repo_id, FPS, _features(robot, use_videos, objects), root=root,
-                                        robot_type=protocol.robot_type, use_videos=use_videos)
+                                        robot_type=protocol.robot_type, use_videos=use_videos,
+                                        **_writer_kwargs(use_videos))
         record = {**expected, "episodes_planned": protocol.n_episodes, "episodes": []}
+        _checkpoint(root, record)
         return dataset, record
     if not sidecar.is_file():
         raise CollectError(f"{existing}, not recorded by `lerobot-hdpl collect`; choose another --root")
@@ -174,8 +246,15 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
         lines = "\n".join(f"  {k}: folder has {a!r}, this command asks for {b!r}" for k, (a, b) in differ.items())
         raise CollectError(f"{root} holds a protocol recording made with other arguments:\n{lines}\n"
                            "Run with the same arguments to resume, or choose another --root.")
+    if not _matches_checkpoint(root, record):
+        # a hard kill (or power loss) hit while an episode was being written: go back to the
+        # last finished episode
+        _restore_checkpoint(root, record)
+        logger.warning("recovered %s to its last checkpoint (%d episodes)", root, len(record["episodes"]))
+        print(f"recovered {root} to its last finished episode ({len(record['episodes'])} episodes)",
+              file=sys.stderr)
     try:
-        dataset = LeRobotDataset.resume(repo_id, root=root)
+        dataset = LeRobotDataset.resume(repo_id, root=root, **_writer_kwargs(use_videos))
     except Exception as exc:
         raise CollectError(f"{root} holds a dataset that cannot be reopened for resuming: {exc}") from exc
     try:
@@ -277,12 +356,12 @@ def collect(args) -> int:
                 logger.warning("episode %d kept although it ended %s after %d retries",
                                item["episode_index"], result["outcome"], args.max_retries)
             dataset.save_episode()
-            # make the episode durable before the next one: finalize, write the sidecar, reopen
+            # make the episode durable before the next one: finalize, checkpoint, reopen
             dataset.finalize()
             record["episodes"].append({**item, "seed": seed, "retries": attempt, **result})
-            _write_json_atomic(sidecar, record)
+            _checkpoint(root, record)
             if item["episode_index"] + 1 < n_episodes:
-                dataset = LeRobotDataset.resume(repo_id, root=root)
+                dataset = LeRobotDataset.resume(repo_id, root=root, **_writer_kwargs(use_videos))
             bar.update(1)
             bar.set_postfix_str(f"{result['condition']['object']} p{result['condition']['position_index']} "
                                 f"{result['outcome']}")
@@ -303,6 +382,8 @@ def collect(args) -> int:
               file=sys.stderr)
         return 130
     elapsed = time.perf_counter() - start
+    if kept == protocol.n_episodes or kept == n_episodes:
+        shutil.rmtree(root / CHECKPOINT_DIR, ignore_errors=True)  # complete: nothing to recover to
     final = LeRobotDataset(repo_id, root=root)
     write_card(final, protocol.family)
     outcomes = {}

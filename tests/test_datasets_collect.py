@@ -1,0 +1,227 @@
+"""`lerobot-hdpl collect`: the paper's protocol as a LeRobotDataset, resume, bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lerobot_hdpl  # noqa: F401
+from lerobot.datasets import LeRobotDataset
+from lerobot_hdpl.datasets import collect
+from lerobot_hdpl.robots import names
+
+REPO = "lerobot_hdpl/tomm_box_lift"
+
+
+def _args(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    collect.add_arguments(parser)
+    return parser.parse_args([*argv, "--no-progress"])
+
+
+def _arrays(ds: LeRobotDataset, key: str) -> np.ndarray:
+    values = np.stack([np.asarray(v) for v in ds.hf_dataset[key]])
+    return values.reshape(len(values), -1)
+
+
+@pytest.fixture(scope="module")
+def tomm_two(tmp_path_factory) -> Path:
+    """Two TOMM protocol episodes with the default storage."""
+    root = tmp_path_factory.mktemp("collect") / "tomm"
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "2")) == 0
+    return root
+
+
+def _check_protocol_dataset(root: Path, family: str, n_episodes: int, repo_id: str) -> LeRobotDataset:
+    protocol = collect.PROTOCOLS[family]
+    ds = LeRobotDataset(repo_id, root=root)
+    assert ds.meta.info["codebase_version"] == "v3.0"
+    assert ds.meta.robot_type == protocol.robot_type and ds.fps == 10
+    assert ds.num_episodes == n_episodes
+    assert list(ds.meta.episodes["length"]) == [protocol.frames] * n_episodes
+    state_names, action_names = names.ROBOT_NAMES[family]
+    assert ds.features["observation.state"]["names"] == state_names
+    assert ds.features["action"]["names"] == action_names
+    for cam in ("left", "right"):
+        assert tuple(ds.features[f"observation.images.{cam}"]["shape"]) == (64, 64, 3)
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    episodes = np.asarray(ds.hf_dataset["episode_index"])
+    per_frame = {k: _arrays(ds, k)[:, 0] for k in collect.CONDITION_KEYS}
+    for ep in record["episodes"][:n_episodes]:
+        i = ep["episode_index"]
+        mask = episodes == i
+        cond = ep["condition"]
+        assert ep["condition_index"] == i // 4 and cond["repetition"] == i % 4
+        assert set(per_frame["condition.repetition"][mask]) == {cond["repetition"]}
+        assert set(per_frame["condition.position_index"][mask]) == {cond["position_index"]}
+        assert np.allclose(per_frame["condition.width_m"][mask], cond["width_m"])
+        assert {record["objects"][j] for j in per_frame["condition.object_index"][mask]} == {cond["object"]}
+        assert ep["outcome"] == "success"
+    first = ds[0]
+    assert first["observation.images.left"].shape == (3, 64, 64)
+    assert first["observation.state"].shape == (len(state_names),)
+    assert first["task"].startswith("Lift the ")
+    return ds
+
+
+def test_collect_writes_the_protocol_features(tomm_two):
+    ds = _check_protocol_dataset(tomm_two, "tomm", 2, REPO)
+    record = json.loads((tomm_two / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["objects"] == ["cardboard_26cm", "cardboard_32cm"]
+    assert [e["seed"] for e in record["episodes"]] == [0, 1]
+    card = (tomm_two / "README.md").read_text()
+    assert "2 sizes x 3 positions x 4 demonstrations = 24 episodes" in card and "tomm_sim" in card
+    assert not (tomm_two / collect.CHECKPOINT_DIR).exists()
+    assert ds.meta.video_keys == (["observation.images.left", "observation.images.right"]
+                                  if collect.DEFAULT_STORAGE == "video" else [])
+
+
+def test_collect_is_deterministic_by_seed(tmp_path, tomm_two):
+    a = tmp_path / "a"
+    assert collect.run(_args("--robot", "tomm", "--root", str(a), "--episodes", "1", "--storage", "png")) == 0
+    b = tmp_path / "b"
+    assert collect.run(_args("--robot", "tomm", "--root", str(b), "--episodes", "1", "--seed", "5",
+                             "--storage", "png")) == 0
+    ref = LeRobotDataset(REPO, root=tomm_two, episodes=[0])
+    da, db = LeRobotDataset(REPO, root=a), LeRobotDataset(REPO, root=b)
+    for key in ("observation.state", "action"):
+        np.testing.assert_array_equal(_arrays(da, key), _arrays(ref, key)[:180])  # same seed, other storage
+        assert not np.array_equal(_arrays(da, key), _arrays(db, key))
+    left_a = np.stack([da[i]["observation.images.left"].numpy() for i in (0, 90)])
+    left_ref = np.stack([ref[i]["observation.images.left"].numpy() for i in (0, 90)])
+    assert np.abs(left_a - left_ref).mean() < 0.05  # png is lossless, video close to it
+
+
+def test_interrupted_run_keeps_finished_episodes_and_resumes(tmp_path, monkeypatch, tomm_two):
+    from lerobot_hdpl.teleoperators.bimanual_scripted.bimanual_scripted import BimanualScripted
+
+    root = tmp_path / "interrupted"
+    original = BimanualScripted.get_action
+    calls = {"n": 0}
+
+    def flaky(self):
+        calls["n"] += 1
+        if calls["n"] == 180 + 40:  # 40 frames into the second episode
+            raise KeyboardInterrupt
+        return original(self)
+
+    monkeypatch.setattr(BimanualScripted, "get_action", flaky)
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "2")) == 130
+    partial = LeRobotDataset(REPO, root=root)  # stock reader: the finished episode is intact
+    assert partial.num_episodes == 1 and partial.num_frames == 180
+    monkeypatch.setattr(BimanualScripted, "get_action", original)
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "2")) == 0
+    resumed = _check_protocol_dataset(root, "tomm", 2, REPO)
+    ref = LeRobotDataset(REPO, root=tomm_two)
+    for key in ("observation.state", "action", "episode_index", "frame_index", "index"):
+        np.testing.assert_array_equal(_arrays(resumed, key) if key.startswith(("obs", "act")) else
+                                      np.asarray(resumed.hf_dataset[key]),
+                                      _arrays(ref, key) if key.startswith(("obs", "act")) else
+                                      np.asarray(ref.hf_dataset[key]))
+
+
+def test_hard_kill_recovers_to_the_last_finished_episode(tmp_path):
+    root = tmp_path / "killed"
+    sidecar = root / "meta" / collect.PROTOCOL_FILE
+    cmd = [sys.executable, "-m", "lerobot_hdpl.datasets.collect", "--robot", "tomm", "--root", str(root),
+           "--episodes", "3", "--storage", "png", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 180
+    try:
+        while time.time() < deadline:
+            try:
+                if len(json.loads(sidecar.read_text())["episodes"]) >= 1:
+                    break
+            except (OSError, ValueError, KeyError):
+                pass
+            time.sleep(0.05)
+        time.sleep(0.7)  # somewhere inside the second episode
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=30)
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "3", "--storage", "png")) == 0
+    _check_protocol_dataset(root, "tomm", 3, REPO)
+
+
+def test_existing_other_dataset_is_refused(tmp_path, capsys):
+    root = tmp_path / "other"
+    features = {"observation.state": {"dtype": "float32", "shape": (2,), "names": ["a", "b"]}}
+    ds = LeRobotDataset.create("someone/other", fps=30, features=features, root=root, robot_type="so100_follower",
+                               use_videos=False)
+    ds.add_frame({"observation.state": np.zeros(2, np.float32), "task": "x"})
+    ds.save_episode()
+    ds.finalize()
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "1")) == 2
+    err = capsys.readouterr().err
+    assert "already holds a LeRobot dataset (robot_type 'so100_follower', 1 episodes)" in err
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "notes.txt").write_text("hello")
+    assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "junk"), "--episodes", "1")) == 2
+    assert "not empty (and is not a LeRobot dataset)" in capsys.readouterr().err
+
+
+def test_resume_with_other_arguments_is_refused(tomm_two, capsys):
+    assert collect.run(_args("--robot", "tomm", "--root", str(tomm_two), "--seed", "3")) == 2
+    assert "seed: folder has 0, this command asks for 3" in capsys.readouterr().err
+    assert collect.run(_args("--robot", "airec", "--root", str(tomm_two), "--episodes", "1")) == 2
+
+
+@pytest.mark.parametrize("repo_id", ["no_slash", "a/b/c", "me/bad--name", "me/", "me/with space"])
+def test_malformed_repo_id(tmp_path, repo_id, capsys):
+    root = tmp_path / "never"
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--repo-id", repo_id)) == 2
+    assert "repo id" in capsys.readouterr().err
+    assert not root.exists()
+
+
+def test_episode_count_is_checked(tmp_path, capsys):
+    assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "x"), "--episodes", "25")) == 2
+    assert "--episodes must be 1..24" in capsys.readouterr().err
+
+
+def test_dataset_features_must_match_the_robot(tomm_two):
+    from lerobot.robots.utils import make_robot_from_config
+
+    from lerobot_hdpl.datasets.validation import DatasetMismatch, check_dataset_for_robot, check_features_match
+    from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
+
+    meta = LeRobotDataset(REPO, root=tomm_two).meta
+    check_dataset_for_robot(meta, make_robot_from_config(TommSimConfig(id="check")), fps=10)
+    with pytest.raises(DatasetMismatch, match="recorded with robot 'tomm_sim', not 'airec_sim'"):
+        check_dataset_for_robot(meta, make_robot_from_config(AirecSimConfig(id="check")))
+    bad = {k: dict(v) for k, v in meta.features.items()}
+    bad["observation.state"]["names"] = list(reversed(bad["observation.state"]["names"]))
+    from lerobot_hdpl.datasets.validation import robot_dataset_features
+
+    expected = robot_dataset_features(make_robot_from_config(TommSimConfig(id="check")), use_videos=True)
+    with pytest.raises(DatasetMismatch, match=r"observation.state.names"):
+        check_features_match(bad, expected, "here")
+
+
+def test_cli_subcommand_is_wired(tmp_path):
+    from lerobot_hdpl.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["collect", "--help"])
+    assert exc.value.code == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("family, n", [("tomm", 24), ("airec", 48)])
+def test_full_protocol(tmp_path, family, n):
+    root = tmp_path / family
+    assert collect.run(_args("--robot", family, "--root", str(root))) == 0
+    ds = _check_protocol_dataset(root, family, n, f"lerobot_hdpl/{family}_box_lift")
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    conds = {(e["condition"]["object"], e["condition"]["position_index"]) for e in record["episodes"]}
+    assert len(conds) == n // 4  # every object x position, 4 demonstrations each
+    assert ds.num_frames == n * collect.PROTOCOLS[family].frames
