@@ -337,3 +337,19 @@ def test_nan_observation_is_refused_and_no_nan_action_is_ever_returned():
         policy.model.heads["left"].action.bias.fill_(float("nan"))
     with pytest.raises(RuntimeError, match="non-finite action"):
         policy.select_action(obs)
+
+
+# --- configs/ -------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("path", sorted(__import__("pathlib").Path(__file__).parents[1].joinpath("configs").glob("*_sarnn_*.json")))
+def test_config_files_parse_as_lerobot_train_configs(path):
+    import draccus
+    from lerobot.configs.train import TrainPipelineConfig
+
+    cfg = draccus.parse(TrainPipelineConfig, config_path=str(path), args=[])
+    kind, robot = path.stem.split("_sarnn_")[0] + "_sarnn", path.stem.split("_")[-2]
+    assert cfg.policy.type == kind
+    assert cfg.dataset.repo_id == f"hdpl/{robot}_box_lift"
+    assert cfg.policy.sequence_length == {"tomm": 180, "airec": 151}[robot]
+    assert cfg.policy.drop_n_last_frames == cfg.policy.sequence_length - 1  # whole episodes from frame 0

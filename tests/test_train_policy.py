@@ -142,7 +142,22 @@ def test_lerobot_train_checkpoint_select_action_and_eval(kind, dataset_root, tmp
 
 def test_lerobot_train_resume_continues_the_run(dataset_root, tmp_path):
     out = tmp_path / "train"
-    _train("hierarchical_sarnn", dataset_root, out, 2)
+    # Start from the shipped CPU-budget config, pointed at the synthetic dataset.
+    shipped = Path(__file__).parents[1] / "configs" / "hierarchical_sarnn_tomm_cpu.json"
+    _run(
+        [
+            str(BIN / "lerobot-train"),
+            f"--config_path={shipped}",
+            "--dataset.repo_id=hdpl/tomm_synthetic",
+            f"--dataset.root={dataset_root}",
+            f"--policy.sequence_length={EPISODE_LEN}",
+            "--batch_size=2",
+            "--steps=2",
+            "--save_freq=2",
+            "--num_workers=0",
+            f"--output_dir={out}",
+        ]
+    )
     config_path = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     log = _run([str(BIN / "lerobot-train"), f"--config_path={config_path}", "--resume=true", "--steps=4", "--save_freq=2"])
     assert "step:3" in log and "step:1 " not in log
