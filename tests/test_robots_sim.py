@@ -127,3 +127,25 @@ def test_airec_sim_connects_and_steps():
         assert set(names.AIREC_STATE_NAMES) <= set(obs)
     finally:
         robot.disconnect()
+
+
+def test_stock_lerobot_teleoperate(tmp_path):
+    proc = _run([str(BIN / "lerobot-teleoperate"), "--robot.type=tomm_sim", "--robot.id=tele",
+                 "--teleop.type=bimanual_scripted", "--fps=10", "--teleop_time_s=1"], tmp_path)
+    assert "TommSim connected" in proc.stdout + proc.stderr
+
+
+@needs_airec
+def test_stock_lerobot_record_airec(tmp_path):
+    from lerobot.datasets import LeRobotDataset
+
+    root = tmp_path / "rec_airec"
+    _run([str(BIN / "lerobot-record"), "--robot.type=airec_sim", "--robot.id=rec_airec",
+          "--teleop.type=bimanual_scripted", "--dataset.repo_id=test/airec_record", f"--dataset.root={root}",
+          "--dataset.num_episodes=1", "--dataset.episode_time_s=1", "--dataset.fps=10",
+          "--dataset.single_task=Lift the box", "--dataset.push_to_hub=false", "--play_sounds=false",
+          "--dataset.no_stamp=true"], tmp_path)
+    ds = LeRobotDataset("test/airec_record", root=root)
+    assert ds.meta.robot_type == "airec_sim" and ds.meta.video_keys  # stock default: video
+    assert ds.features["observation.state"]["names"] == names.AIREC_STATE_NAMES
+    assert ds[0]["observation.images.right"].shape == (3, 64, 64)
