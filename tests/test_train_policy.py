@@ -154,6 +154,7 @@ def test_lerobot_train_resume_continues_the_run(dataset_root, tmp_path):
             "--batch_size=2",
             "--steps=2",
             "--save_freq=2",
+            "--log_freq=1",
             "--num_workers=0",
             f"--output_dir={out}",
         ]
