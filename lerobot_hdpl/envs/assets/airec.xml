@@ -17,8 +17,10 @@
   equal joint values give mirror-image poses and both arms share the same ranges.
 
   Hands: a palm, a thumb and index / middle / ring fingers. The real hand has 6 DoF (thumb 3,
-  one per finger); the task keeps the hand open and never records hand joints, so the fingers
-  are rigid here (speed). Index and middle fingertips carry a pad with a 2x2 grid of touch
+  one per finger); the task keeps the hand open and never records hand joints. Here the index
+  and middle finger joints (`<side>_index_joint`, `<side>_middle_joint`) are passive springs
+  that hold the fingers open and let each fingertip give under load, so both share the squeeze;
+  the thumb and ring finger are rigid (they never touch the box; fewer DoF, faster). Index and middle fingertips carry a pad with a 2x2 grid of touch
   taxels (touch sensors `<side>_<finger>_force_1..4`, newtons of normal force on the taxel's
   quarter of the pad: 1 proximal / away from the thumb, 2 proximal / thumb side, 3 distal / away
   from the thumb, 4 distal / thumb side).
@@ -72,6 +74,11 @@
         <geom type="box" size="0.009 0.0045 0.012" contype="1" conaffinity="0" group="2"
               condim="4" friction="0.3 0.005 0.0001" solmix="0.001" rgba="0.15 0.15 0.16 1" mass="0.005"/>
       </default>
+      <default class="finger_spring">
+        <!-- passive finger joint held open by a spring: F x 6 cm lever / 15 N m/rad, so 15 N on a
+             pad moves it back 3.6 mm (of the 6 mm it stands proud of the palm) -->
+        <joint type="hinge" stiffness="15" springref="0" damping="0.3" armature="0.002" range="-0.05 0.25"/>
+      </default>
       <default class="taxel">
         <site type="box" size="0.0046 0.005 0.0061" group="4" rgba="1 0.2 0.2 0.3"/>
       </default>
@@ -117,7 +124,8 @@
                   <geom name="left_palm" class="palm" pos="0 0 -0.06"/>
                   <site name="left_palm_site" class="palm_site" pos="0 -0.012 -0.06"/>
                   <geom class="thumb" fromto="0.045 -0.01 -0.03 0.05 -0.02 -0.09"/>
-                  <body name="left_index_link" pos="0.022 0 -0.105">
+                  <body name="left_index_link" pos="0.022 0 -0.105" gravcomp="1">
+                    <joint name="left_index_joint" class="finger_spring" axis="1 0 0"/>
                     <geom name="left_index_geom" class="finger" fromto="0 0 0 0 -0.004 -0.07"/>
                     <geom name="left_index_pad" class="pad" pos="0 -0.0135 -0.06"/>
                     <site name="left_index_taxel_1" class="taxel" pos="-0.0045 -0.018 -0.054"/>
@@ -125,7 +133,8 @@
                     <site name="left_index_taxel_3" class="taxel" pos="-0.0045 -0.018 -0.066"/>
                     <site name="left_index_taxel_4" class="taxel" pos="0.0045 -0.018 -0.066"/>
                   </body>
-                  <body name="left_middle_link" pos="0 0 -0.105">
+                  <body name="left_middle_link" pos="0 0 -0.105" gravcomp="1">
+                    <joint name="left_middle_joint" class="finger_spring" axis="1 0 0"/>
                     <geom name="left_middle_geom" class="finger" fromto="0 0 0 0 -0.004 -0.07"/>
                     <geom name="left_middle_pad" class="pad" pos="0 -0.0135 -0.06"/>
                     <site name="left_middle_taxel_1" class="taxel" pos="-0.0045 -0.018 -0.054"/>
@@ -170,7 +179,8 @@
                   <geom name="right_palm" class="palm" pos="0 0 -0.06"/>
                   <site name="right_palm_site" class="palm_site" pos="0 0.012 -0.06"/>
                   <geom class="thumb" fromto="0.045 0.01 -0.03 0.05 0.02 -0.09"/>
-                  <body name="right_index_link" pos="0.022 0 -0.105">
+                  <body name="right_index_link" pos="0.022 0 -0.105" gravcomp="1">
+                    <joint name="right_index_joint" class="finger_spring" axis="-1 0 0"/>
                     <geom name="right_index_geom" class="finger" fromto="0 0 0 0 0.004 -0.07"/>
                     <geom name="right_index_pad" class="pad" pos="0 0.0135 -0.06"/>
                     <site name="right_index_taxel_1" class="taxel" pos="-0.0045 0.018 -0.054"/>
@@ -178,7 +188,8 @@
                     <site name="right_index_taxel_3" class="taxel" pos="-0.0045 0.018 -0.066"/>
                     <site name="right_index_taxel_4" class="taxel" pos="0.0045 0.018 -0.066"/>
                   </body>
-                  <body name="right_middle_link" pos="0 0 -0.105">
+                  <body name="right_middle_link" pos="0 0 -0.105" gravcomp="1">
+                    <joint name="right_middle_joint" class="finger_spring" axis="-1 0 0"/>
                     <geom name="right_middle_geom" class="finger" fromto="0 0 0 0 0.004 -0.07"/>
                     <geom name="right_middle_pad" class="pad" pos="0 0.0135 -0.06"/>
                     <site name="right_middle_taxel_1" class="taxel" pos="-0.0045 0.018 -0.054"/>
