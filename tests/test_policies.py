@@ -12,6 +12,7 @@ from lerobot_hdpl.policies.sarnn.core import to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_config, make_policy, sequence_batch, step_batch
 
 KINDS = ["hierarchical_sarnn", "single_sarnn"]
+FP32 = {"train_bf16": False, "inference_bf16": False}
 
 
 @pytest.fixture(autouse=True)
@@ -71,7 +72,7 @@ def test_min_max_range_maps_to_the_papers_unit_range():
 @pytest.mark.parametrize("dims", [(10, 6), (28, 12)])  # TOMM, AIREC
 def test_shapes(kind, dims):
     s, a = dims
-    policy = make_policy(kind, state_dim=s, action_dim=a, conv_bf16=False)
+    policy = make_policy(kind, state_dim=s, action_dim=a, **FP32)
     batch = sequence_batch(b=2, t=5, state_dim=s, action_dim=a)
     policy.train()
     loss, info = policy.forward(batch)
@@ -126,7 +127,7 @@ def test_default_side_split_is_halves_and_custom_split_is_honoured():
 
 def test_eq1_side_lstms_are_two_lstms_each_on_its_own_side():
     """Eq. 1: h_t^l, c_t^l = LSTM_Left(s_t^l, h_{t-1}^l); the right side with its own LSTM_Right."""
-    core = make_policy(conv_bf16=False).model
+    core = make_policy(**FP32).model
     b = 3
     x_l, x_r = torch.randn(b, 15), torch.randn(b, 15)
     state = {k: torch.randn(b, v.shape[-1]) for k, v in core.initial_state(b, torch.device("cpu")).items()}
@@ -140,7 +141,7 @@ def test_eq1_side_lstms_are_two_lstms_each_on_its_own_side():
 
 def test_eq2_union_predicts_the_cell_states_both_sides_continue_from():
     """Eq. 2: x^u = [c^l, c^r]; x^_{t+1}, h^u = LSTM_Union(x^u, h^u_{t-1}); c^_{t+1}^l, c^_{t+1}^r = Split(x^_{t+1})."""
-    core = make_policy(conv_bf16=False).model
+    core = make_policy(**FP32).model
     b = 2
     c_l, c_r, u_h, u_c = torch.randn(b, 50), torch.randn(b, 50), torch.randn(b, 20), torch.randn(b, 20)
     c_hat_l, c_hat_r, new_h, new_c = core.eq2_union(c_l, c_r, u_h, u_c)
@@ -178,7 +179,7 @@ def _left_output_grads_wrt_right_inputs(policy, t_out: int, t_len: int = 5):
 def test_left_lstm_sees_right_inputs_only_through_the_union():
     """Eq. 1 + Eq. 2: right inputs reach the left predictions only via the Union-LSTM, one step later."""
     t_out = 3
-    policy = make_policy(conv_bf16=False)
+    policy = make_policy(**FP32)
     per_step, own = _left_output_grads_wrt_right_inputs(policy, t_out)
     assert (per_step[t_out:] == 0).all()  # nothing from the same or later steps
     assert (per_step[:t_out] > 0).all()  # earlier steps reach it through the union's cell states
@@ -189,12 +190,12 @@ def test_left_lstm_sees_right_inputs_only_through_the_union():
     per_step, _ = _left_output_grads_wrt_right_inputs(policy, t_out)
     assert (per_step == 0).all()
 
-    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy(conv_bf16=False, union_mode="off"), t_out)
+    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy(**FP32, union_mode="off"), t_out)
     assert (per_step == 0).all()
 
 
 def test_single_lstm_mixes_both_sides_at_once():
-    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy("single_sarnn", conv_bf16=False), 3)
+    per_step, _ = _left_output_grads_wrt_right_inputs(make_policy("single_sarnn", **FP32), 3)
     assert (per_step[: 3 + 1] > 0).all()
 
 
@@ -203,7 +204,7 @@ def test_single_lstm_mixes_both_sides_at_once():
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_select_action_steps_match_the_batched_training_rollout(kind):
-    policy = make_policy(kind, conv_bf16=False)
+    policy = make_policy(kind, **FP32)
     policy.eval()
     batch = sequence_batch(b=2, t=6)
     with torch.no_grad():
@@ -235,7 +236,7 @@ def test_reset_reproduces_an_episode(kind):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_losses_ignore_padded_frames(kind):
-    policy = make_policy(kind, conv_bf16=False)
+    policy = make_policy(kind, **FP32)
     policy.eval()  # no input noise: the loss is a function of the batch
     batch = sequence_batch(b=2, t=6)
     for key in ("observation.state_is_pad", "action_is_pad"):

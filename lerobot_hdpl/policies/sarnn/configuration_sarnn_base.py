@@ -57,7 +57,8 @@ class SarnnConfigBase(PreTrainedConfig):
         start_at_episode_start: Start sequences only at each episode's first frame, from a zero state (False: any frame).
         conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
         activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
-        conv_bf16: Run the conv encoders/decoders under bf16 autocast (CPU AMX); softmax, LSTMs and losses stay fp32.
+        train_bf16: In training, run the image encoder and decoder under bf16 autocast on CPU (AMX); the position encoder, softmax, LSTMs and losses stay fp32.
+        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU.
 
     Inference:
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
@@ -104,7 +105,11 @@ class SarnnConfigBase(PreTrainedConfig):
     start_at_episode_start: bool = True
     conv_chunk_frames: int = 64
     activation_checkpointing: bool = True
-    conv_bf16: bool = True
+    # The position encoder trains in fp32: with temperature 1e-4, bf16 rounding of its feature maps
+    # moves the attention peaks and its gradients then agree with fp32 only to cosine ~0.1 (the image
+    # codec's agree to > 0.9999; benchmarks/bench_policy_train.py measures both).
+    train_bf16: bool = True
+    inference_bf16: bool = True
 
     predict_images_at_inference: bool = False
     record_trace: bool = False

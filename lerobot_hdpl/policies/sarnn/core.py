@@ -138,10 +138,15 @@ class SarnnCore(nn.Module):
         raise NotImplementedError
 
     # --- shared helpers ------------------------------------------------------------------------
-    def _conv_autocast(self, device: torch.device):
-        if self.config.conv_bf16 and device.type == "cpu":
-            return torch.autocast("cpu", dtype=torch.bfloat16)
-        return contextlib.nullcontext()
+    def _conv_autocast(self, device: torch.device, part: str):
+        """bf16 autocast for `part` ("points": the position encoder, "codec": image encoder + decoder)."""
+        if device.type != "cpu":
+            return contextlib.nullcontext()
+        if self.training and torch.is_grad_enabled():
+            on = self.config.train_bf16 and part == "codec"
+        else:
+            on = self.config.inference_bf16
+        return torch.autocast("cpu", dtype=torch.bfloat16) if on else contextlib.nullcontext()
 
     def _no_autocast(self, device: torch.device):
         return torch.autocast(device.type, enabled=False)
@@ -165,7 +170,7 @@ class SarnnCore(nn.Module):
         """Points (N, k, 2) of images (N, 3, H, W), conv part in bf16 when configured."""
         vision = self.vision[side]
         images = images.contiguous(memory_format=torch.channels_last)
-        with self._conv_autocast(images.device):
+        with self._conv_autocast(images.device, "points"):
             feats = vision.position_encoder(images)
         points, _ = vision.spatial_softmax(feats)
         return points
@@ -174,14 +179,14 @@ class SarnnCore(nn.Module):
         """Sum of squared errors of the next images decoded from `images` gated by `points`."""
         vision = self.vision[side]
         images = images.contiguous(memory_format=torch.channels_last)
-        with self._conv_autocast(images.device):
+        with self._conv_autocast(images.device, "codec"):
             pred = vision.decode(vision.encode_features(images), points)
         return ((pred.float() - targets) ** 2).sum()
 
     def _predict_images(self, side: str, images: Tensor, points: Tensor) -> Tensor:
         vision = self.vision[side]
         images = images.contiguous(memory_format=torch.channels_last)
-        with self._conv_autocast(images.device):
+        with self._conv_autocast(images.device, "codec"):
             pred = vision.decode(vision.encode_features(images), points)
         return pred.float().contiguous()
 
