@@ -367,3 +367,37 @@ def test_expert_success_rate_at_least_95_percent(task):
         outcomes.append(info["outcome"])
     e.close()
     assert outcomes.count("success") / len(outcomes) >= 0.95, outcomes
+
+
+# ------------------------------------------------------------------------------ through LeRobot
+def test_lerobot_env_type_and_eval_rollout_read_success():
+    """`--env.type=airec --env.task=untrained`: features, make_env, and lerobot-eval's rollout
+    (the expert standing in for a policy) reading is_success at the end."""
+    import torch
+    from lerobot.envs.factory import make_env, make_env_config
+    from lerobot.envs.utils import env_to_policy_features
+    from lerobot.processor import PolicyProcessorPipeline
+    from lerobot.processor.converters import policy_action_to_transition, transition_to_policy_action
+    from lerobot.scripts.lerobot_eval import rollout
+
+    cfg = make_env_config("airec", task="untrained")
+    feats = env_to_policy_features(cfg)
+    assert feats["observation.state"].shape == (28,) and feats["action"].shape == (12,)
+    assert feats["observation.images.left"].shape == (3, 64, 64)
+    vec = make_env(cfg, n_envs=1)["airec"][0]
+
+    class ExpertPolicy(torch.nn.Module):
+        def reset(self):
+            pass
+
+        def select_action(self, batch):
+            assert batch["observation.state"].shape[1:] == (28,)
+            return torch.from_numpy(np.stack(vec.call("expert_action")))
+
+    env_pre, env_post = cfg.get_env_processors()
+    pre = PolicyProcessorPipeline(steps=[])
+    post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition, to_output=transition_to_policy_action)
+    out = rollout(vec, ExpertPolicy(), env_pre, env_post, pre, post, seeds=[4])
+    assert out["action"].shape == (1, 151, 12)
+    assert out["done"][:, -1].all() and out["success"][:, -1].all()
+    vec.close()
