@@ -23,14 +23,14 @@ def _approach(env, inward_m, steps=30):
     c = env.condition
     box = env.box_pos
     side_y = box[1] + c.width_m / 2
-    starts = [np.array([box[0], box[1] + s * (c.width_m / 2 + 0.13), box[2]]) for s in (1, -1)]
+    starts = [np.array([box[0], box[1] + s * (c.width_m / 2 + 0.16), box[2]]) for s in (1, -1)]
     cmd = _hold(env)
-    for t in range(15):  # go to 13 cm outside the faces
+    for t in range(20):  # go to 16 cm outside the faces
         cmd[:] = np.concatenate(starts)
         obs, *_ = env.step(cmd)
     readings = []
     for t in range(steps):
-        frac = (t + 1) / steps * (0.13 + inward_m)
+        frac = (t + 1) / steps * (0.16 + inward_m)
         cmd[:] = np.concatenate([starts[0] - [0, frac, 0], starts[1] + [0, frac, 0]])
         obs, _, term, _, info = env.step(cmd)
         readings.append((obs["agent_pos"][1] - side_y, obs["agent_pos"][LEFT_FORCE], obs["agent_pos"][LEFT_PROX], info))
@@ -91,8 +91,8 @@ def test_expert_with_too_deep_squeeze_gives_force_error():
 def test_missing_the_box_gives_fail():
     env = TommBoxLiftEnv(task="box_22cm")
     env.reset(seed=1)
-    for traj in env._expert.trajectories:  # same motion, 25 cm too far forward: the hands close on air
-        traj.values[2:11, 0] += 0.25
+    for traj in env._expert.trajectories:  # same motion, 25 cm too high: the hands close on air
+        traj.values[2:11, 2] += 0.25
     while True:
         _, _, term, trunc, info = env.step(env.expert_action())
         if term or trunc:

@@ -14,6 +14,8 @@ documented workspace / joint-limit rule of each robot), and `info["action_clampe
 
 from __future__ import annotations
 
+import os
+
 import lerobot_hdpl._headless as _headless
 
 _headless.choose_mujoco_gl()
@@ -267,7 +269,14 @@ class BoxLiftEnv(gym.Env):
 
     def _render_frame(self) -> np.ndarray:
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, IMAGE_SIZE, 2 * IMAGE_SIZE)
+            try:
+                self._renderer = mujoco.Renderer(self.model, IMAGE_SIZE, 2 * IMAGE_SIZE)
+            except mujoco.FatalError as err:
+                raise RuntimeError(
+                    f"MuJoCo could not open an OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}). MuJoCo "
+                    "fixes its backend when it is first imported: import lerobot_hdpl before mujoco, or set "
+                    "MUJOCO_GL=egl (headless) yourself."
+                ) from err
         self._renderer.update_scene(self.data, camera=self._camera, scene_option=self._scene_option)
         return self._renderer.render()
 

@@ -2,10 +2,11 @@
 proximity, cardboard boxes 26 / 32 cm (taught) and 22 cm (untaught) at three table positions.
 
 Low level: each 50 Hz hand-position target goes through damped-least-squares IK with the hand
-orientation held fixed (palms facing each other, fingers forward) to UR5 joint position targets.
+orientation held fixed (palms facing each other, fingers forward) to UR5 joint position targets,
+which move at most at the UR5's joint speed limit (180 deg/s).
 Workspace rule: each hand target is clamped element-wise into the box [TOMM_ACTION_LOW, TOMM_ACTION_HIGH]
-(table front edge to 0.8 m ahead, hands above the table top, each hand on its own side up to 10 cm past
-the middle); targets inside that box but out of reach are approached as closely as IK can.
+(x 0.30-0.72 m, each hand from 40 cm out on its own side to 10 cm past the middle, z from 1 cm above
+the table for the palm to 1.15 m), all of which the hands reach with their fixed orientation.
 """
 
 from __future__ import annotations
@@ -38,9 +39,16 @@ HAND_ROTATIONS = (
 """Fixed hand orientations (columns: fingers, thumb side, palm normal): palms face each other."""
 
 PALM_HALF_HEIGHT_M = 0.045
-TOMM_ACTION_LOW = np.array([0.30, -0.10, TABLE_TOP_Z + PALM_HALF_HEIGHT_M, 0.30, -0.55, TABLE_TOP_Z + PALM_HALF_HEIGHT_M])
-TOMM_ACTION_HIGH = np.array([0.80, 0.55, 1.25, 0.80, 0.10, 1.25])
-"""Workspace clamp for (left xyz, right xyz) hand targets, metres, world frame."""
+"""Half the palm pad's vertical extent (tomm.xml: the pad is 9 cm tall)."""
+TABLE_CLEARANCE_M = 0.01
+"""The lowest hand target keeps the palm pad this far above the table top."""
+HAND_Z_MIN = TABLE_TOP_Z + PALM_HALF_HEIGHT_M + TABLE_CLEARANCE_M
+TOMM_ACTION_LOW = np.array([0.30, -0.10, HAND_Z_MIN, 0.30, -0.40, HAND_Z_MIN])
+TOMM_ACTION_HIGH = np.array([0.72, 0.40, 1.15, 0.72, 0.10, 1.15])
+"""Workspace clamp for (left xyz, right xyz) hand targets, metres, world frame: x from the table's front
+edge to 0.72 m, each hand from 40 cm out on its own side to 10 cm past the middle, z from 1 cm above the
+table (for the palm pad) to 1.15 m. Every point of this box is reachable with the fixed hand orientation (tested at its
+corners), so clamping into it is the whole rule."""
 
 PROXIMITY_RANGE_M = 0.10
 """Proximity reading saturates here (also when nothing is in front of the palm)."""
@@ -48,6 +56,10 @@ PAD_HALF_THICKNESS_M = 0.01
 """The rangefinder sits at the pad centre (tomm.xml); this is subtracted to measure from the surface."""
 FORCE_LIMIT_N = 30.0
 """Hand force that stops the low-level controller (force_error)."""
+UR5_JOINT_SPEED_RAD_S = np.pi
+"""UR5 joint speed limit (180 deg/s): the joint targets sent to the servos move at most this fast, as
+the real arm's controller enforces; a far jump in one command becomes a fast but bounded motion."""
+LOW_LEVEL_TICK_S = 0.02
 IK_ITERATIONS_PER_TICK = 1
 """Warm-started DLS iterations per 50 Hz tick; the residual of a fast target is caught up next tick."""
 
@@ -119,6 +131,7 @@ class TommRobot(SimRobot):
         self._prox_adr = np.array([model.sensor_adr[sensor[f"{s}_palm_proximity"]] for s in SIDES])
         self._hand_site = np.array([model.site(f"{s}_hand_point").id for s in SIDES])
         self._q = [q.copy() for q in HOME_JOINTS]
+        self._targets = [q.copy() for q in HOME_JOINTS]
 
     @property
     def action_low(self) -> np.ndarray:
@@ -130,6 +143,7 @@ class TommRobot(SimRobot):
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> np.ndarray:
         self._q = [q.copy() for q in HOME_JOINTS]
+        self._targets = [q.copy() for q in HOME_JOINTS]
         for chain, q, act in zip(self.chains, self._q, self._actuators, strict=True):
             data.qpos[chain.qpos_adr] = q
             data.ctrl[act] = q
@@ -137,8 +151,12 @@ class TommRobot(SimRobot):
 
     def apply_command(self, data: mujoco.MjData, command: np.ndarray) -> None:
         self._q = self.ik.solve(self._q, [command[:3], command[3:]], list(HAND_ROTATIONS), IK_ITERATIONS_PER_TICK)
-        for q, act in zip(self._q, self._actuators, strict=True):
-            data.ctrl[act] = q
+        max_step = UR5_JOINT_SPEED_RAD_S * LOW_LEVEL_TICK_S
+        for k, act in enumerate(self._actuators):
+            dq = self._q[k] - self._targets[k]
+            # Scale the whole joint step (not each joint) so the hand keeps to its path when limited.
+            self._targets[k] = self._targets[k] + dq * min(1.0, max_step / max(float(np.abs(dq).max()), 1e-12))
+            data.ctrl[act] = self._targets[k]
 
     def read_state(self, data: mujoco.MjData) -> np.ndarray:
         out = np.empty(10, dtype=np.float32)
