@@ -225,3 +225,29 @@ def test_full_protocol(tmp_path, family, n):
     conds = {(e["condition"]["object"], e["condition"]["position_index"]) for e in record["episodes"]}
     assert len(conds) == n // 4  # every object x position, 4 demonstrations each
     assert ds.num_frames == n * collect.PROTOCOLS[family].frames
+
+
+def test_replaying_a_collected_episode_reproduces_its_states(tomm_two):
+    """Same seed and condition + the recorded actions -> the recorded states (sim determinism)."""
+    from lerobot.robots.utils import make_robot_from_config
+
+    from lerobot_hdpl.robots import TommSimConfig
+
+    record = json.loads((tomm_two / "meta" / collect.PROTOCOL_FILE).read_text())
+    ep = record["episodes"][1]
+    ds = LeRobotDataset(REPO, root=tomm_two, episodes=[1])
+    states, actions = _arrays(ds, "observation.state"), _arrays(ds, "action")
+    robot = make_robot_from_config(TommSimConfig(id="replay_check", seed=ep["seed"], auto_reset=False,
+                                                 condition_index=ep["condition_index"],
+                                                 repetition=ep["repetition"]))
+    robot.connect()
+    try:
+        replayed = []
+        for action in actions:
+            obs = robot.get_observation()
+            replayed.append([obs[n] for n in names.TOMM_STATE_NAMES])
+            robot.send_action(dict(zip(names.TOMM_ACTION_NAMES, action.tolist(), strict=True)))
+        np.testing.assert_allclose(np.asarray(replayed, np.float32), states, atol=1e-6)
+        assert robot.last_info["outcome"] == "success"
+    finally:
+        robot.disconnect()

@@ -69,7 +69,16 @@ PROTOCOLS = {
     "airec": Protocol("airec", "airec_sim", n_conditions=12, demos_per_condition=4, frames=151),
 }
 
-# Measured with benchmarks/bench_collect.py storage (see the README section on storage).
+# Image storage, measured on the 2-core development machine (LeRobot 0.6.1, PyAV decoding;
+# torchcodec does not load there), two 64x64 cameras:
+#   read one whole-episode window (all frames, both cameras, state, action; what the SARNN
+#   policies train on: full BPTT from the first frame):
+#       AIREC sim, 151 frames:      PNG-in-parquet 511 ms (296 frames/s)   video 156 ms (970 frames/s)
+#       synthetic, 24 x 180 frames: PNG-in-parquet 464 ms (388 frames/s)   video 139 ms (1292 frames/s)
+#   read single random frames: PNG 1032 / 848 frames/s, video 140 / 194 frames/s
+#   write (synthetic 24 x 180): PNG 16.5 s, video 27.8 s; size 2.4 MB vs 0.9 MB (4 AIREC episodes)
+# (`python benchmarks/bench_collect.py storage`). Training reads whole episodes, where video is
+# 3.3x faster, so video is the default; `--storage png` for frame-sampling policies.
 DEFAULT_STORAGE = "video"
 STREAMING_ENCODING = False
 
@@ -211,11 +220,23 @@ def _raise_interrupted(signum, frame):  # SIGTERM -> the same clean stop as Ctrl
     raise _Interrupted()
 
 
+_VIDEO_BACKEND: list[str] = []
+
+
 def _writer_kwargs(use_videos: bool) -> dict:
-    """Video: encode while the sim runs (LeRobot's streaming encoder, on the second core)."""
-    if not use_videos:
-        return {}
-    return {"streaming_encoding": STREAMING_ENCODING, "encoder_threads": 1}
+    """Arguments for LeRobotDataset.create / resume.
+
+    The video backend is probed once per process: LeRobot otherwise re-probes torchcodec (and
+    logs its load failure) on every reopen, i.e. after every episode.
+    """
+    if not _VIDEO_BACKEND:
+        from lerobot.utils.import_utils import get_safe_default_video_backend
+
+        _VIDEO_BACKEND.append(get_safe_default_video_backend())
+    kwargs = {"video_backend": _VIDEO_BACKEND[0]}
+    if use_videos:
+        kwargs.update(streaming_encoding=STREAMING_ENCODING)
+    return kwargs
 
 
 def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, objects: list[str], use_videos: bool):

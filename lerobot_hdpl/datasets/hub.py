@@ -119,12 +119,15 @@ def seed_hub_cache(
     cache_dir: str | Path,
     revisions: tuple[str, ...] = ("main", "v3.0"),
     commit: str | None = None,
+    repo_type: str = "dataset",
 ) -> Path:
     """Store a local dataset folder in a Hub cache as `snapshot_download` would have.
 
     Layout (huggingface_hub's cache): `<cache>/datasets--<owner>--<name>/blobs/<sha256>`,
     `snapshots/<commit>/<path>` symlinking to the blob, `refs/<revision>` holding the commit.
-    With LeRobot, `cache_dir` is `$HF_LEROBOT_HOME/hub`. Returns the snapshot folder.
+    With LeRobot datasets, `cache_dir` is `$HF_LEROBOT_HOME/hub`; a policy checkpoint folder
+    (`repo_type="model"`) goes to huggingface_hub's own cache (`$HF_HUB_CACHE`), where
+    `--policy.path=<owner>/<name>` finds it offline. Returns the snapshot folder.
     """
     validate_repo_id(repo_id)
     src = Path(dataset_root)
@@ -136,7 +139,9 @@ def seed_hub_cache(
             digest.update(str(p.relative_to(src)).encode())
             digest.update(hashlib.sha1(p.read_bytes()).digest())
         commit = digest.hexdigest()
-    repo_folder = Path(cache_dir) / ("datasets--" + repo_id.replace("/", "--"))
+    if repo_type not in ("dataset", "model"):
+        raise ValueError(f"repo_type must be 'dataset' or 'model', got {repo_type!r}")
+    repo_folder = Path(cache_dir) / (f"{repo_type}s--" + repo_id.replace("/", "--"))
     snapshot = repo_folder / "snapshots" / commit
     (repo_folder / "blobs").mkdir(parents=True, exist_ok=True)
     for p in files:

@@ -6,6 +6,14 @@ low-level loop uses). When the env's episode ends, the robot resets it with the 
 (`config.seed + episodes done`), so a recording tool that only knows about time, like
 `lerobot-record`, keeps getting observations; `reset_episode()` starts one explicitly (the
 `lerobot-hdpl collect` protocol does that).
+
+With `lerobot-record` the dataset's episodes are cut by `--dataset.episode_time_s` and
+`--dataset.reset_time_s`, not by the env: at 10 fps, `episode_time_s=18` (TOMM, 180 frames) or
+`15.1` (AIREC, 151 frames) with `reset_time_s=0` keeps them aligned as long as the loop keeps
+up with real time; `lerobot-hdpl collect` records the exact protocol without that caveat.
+`lerobot-replay` of episode k of a collect dataset starts the sim exactly as recorded with
+`--robot.seed=<seed> --robot.condition_index=<condition_index> --robot.repetition=<repetition>`
+(the values of episode k in meta/hdpl_protocol.json).
 """
 
 from __future__ import annotations
@@ -90,6 +98,8 @@ class SimBimanualRobot(Robot):
         """Start a new env episode (default seed: config.seed + episodes started so far)."""
         if seed is None:
             seed = self.config.seed + self.episodes_started
+        if options is None and self.config.condition_index is not None:
+            options = {"condition_index": self.config.condition_index, "repetition": self.config.repetition or 0}
         obs, info = self.env.reset(seed=int(seed), options=options)
         self.episodes_started += 1
         self.episode_steps = 0

@@ -17,8 +17,14 @@ class TommSimConfig(RobotConfig):
         seed: seed of the first episode; episode k is reset with `seed + k`.
         auto_reset: start the next episode as soon as one ends (needed by `lerobot-record`,
             which only counts time); `lerobot-hdpl collect` resets explicitly.
+        condition_index / repetition: pin every episode to one condition of `task` (empty:
+            the env picks it from the seed). With `seed`, they reproduce a recorded episode,
+            e.g. for `lerobot-replay` (the values are in a collect dataset's
+            meta/hdpl_protocol.json).
     """
 
     task: str = "taught"
     seed: int = 0
     auto_reset: bool = True
+    condition_index: int | None = None
+    repetition: int | None = None
