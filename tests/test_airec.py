@@ -210,6 +210,31 @@ def test_deeper_squeeze_gives_larger_fingertip_force(monkeypatch):
     assert totals[1] > 1.5 * totals[0] > 0
 
 
+def test_the_objects_friction_and_compliance_govern_the_grasp():
+    """Hand-box contacts take the box's friction and solref (the hand geoms defer to the object),
+    so a slippery box slips out of the same squeeze that holds the taught ones."""
+    e = AirecBoxLiftEnv(task="fabric")
+    e.reset(seed=0)
+    _run_expert_until(e, lambda o, i: i["both_grasped"])
+    m, d, c = e.model, e.data, e.condition
+    hands = set(e._side_geoms[0]) | set(e._side_geoms[1])
+    box = m.geom("box_geom").id
+    contacts = [d.contact[i] for i in range(d.ncon) if {d.contact.geom[i][0], d.contact.geom[i][1]} & hands]
+    assert contacts and all(box in (k.geom[0], k.geom[1]) for k in contacts)
+    for k in contacts:
+        assert k.friction[0] == pytest.approx(c.friction)
+        assert k.solref[0] == pytest.approx(c.solref[0], rel=0.01)
+    e.close()
+    slippery = AirecBoxLiftEnv(task="blue", box_friction=0.05)
+    slippery.reset(seed=0)
+    for _ in range(151):
+        _, _, term, trunc, info = slippery.step(slippery.expert_action())
+        if term or trunc:
+            break
+    assert info["both_grasped"] and info["outcome"] != "success", info["end_reason"]
+    slippery.close()
+
+
 # ------------------------------------------------------------------------------ outcomes
 def _open_hands_command(e, outward_m=0.10):
     """Joint targets moving both palms `outward_m` away from the box at their current height."""
@@ -396,7 +421,9 @@ def test_lerobot_env_type_and_eval_rollout_read_success():
 
     env_pre, env_post = cfg.get_env_processors()
     pre = PolicyProcessorPipeline(steps=[])
-    post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition, to_output=transition_to_policy_action)
+    post = PolicyProcessorPipeline(
+        steps=[], to_transition=policy_action_to_transition, to_output=transition_to_policy_action
+    )
     out = rollout(vec, ExpertPolicy(), env_pre, env_post, pre, post, seeds=[4])
     assert out["action"].shape == (1, 151, 12)
     assert out["done"][:, -1].all() and out["success"][:, -1].all()

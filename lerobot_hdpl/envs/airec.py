@@ -1,14 +1,15 @@
 """The simulated AIREC and its box-lifting conditions (paper section V, Table II).
 
 Robot (assets/airec.xml): a dual-arm humanoid upper body, two 7-DoF arms on joint position servos,
-rigid hands whose index and middle fingertip pads each carry 2x2 touch taxels, a head camera.
+open hands whose index and middle fingers give on passive springs and whose fingertip pads each
+carry 2x2 touch taxels, a head camera over the table.
 
 Commands: 6 arm joint targets per side (`left_joint_1..6`, `right_joint_1..6`, radians), as the
 paper records them: shoulder pitch, shoulder roll, elbow, forearm rotation, wrist flexion, wrist
-deviation. Joint 7, the redundant upper-arm rotation, is held at 0 (assets/airec.xml). Clamping rule: every target is clipped
-to its joint's range (`action_low` / `action_high`, the MJCF joint ranges, equal for both arms
-because the right arm's axes mirror the left's), so an out-of-range target moves the joint to the
-nearest limit and stays there.
+deviation. Joint 7, the redundant upper-arm rotation, is held at 0 (assets/airec.xml). The right
+arm's axes mirror the left's, so equal values give mirror-image poses and both arms share ranges.
+Clamping rule: every target is clipped to its joint's range (`action_low` / `action_high`, the
+MJCF joint ranges), so an out-of-range target drives the joint to the nearest limit and holds it.
 
 State (28): per side, the 6 measured joint angles, then the index fingertip's 4 taxels and the
 middle fingertip's 4 taxels (newtons of normal force on each quarter of the pad: 1 proximal / away
@@ -63,11 +64,8 @@ shoulders, fingertips up, clear of every box (palms at |y| = 0.35 m, 1.02 m high
 both arms (mirrored axes)."""
 
 EPISODE_STEPS = 151
-CONTROL_PERIOD_S = 0.1
 """15.1 s at 10 Hz (paper section V-A)."""
-
-TABLE_TOP_Z = 0.75
-"""Height of the table top in box_task.xml."""
+CONTROL_PERIOD_S = 0.1
 
 PAD_REACH_M = 0.105
 """Distance from the palm site to the fingertip pads' centre along the fingers."""

@@ -20,12 +20,16 @@
   one per finger); the task keeps the hand open and never records hand joints. Here the index
   and middle finger joints (`<side>_index_joint`, `<side>_middle_joint`) are passive springs
   that hold the fingers open and let each fingertip give under load, so both share the squeeze;
-  the thumb and ring finger are rigid (they never touch the box; fewer DoF, faster). Index and middle fingertips carry a pad with a 2x2 grid of touch
-  taxels (touch sensors `<side>_<finger>_force_1..4`, newtons of normal force on the taxel's
-  quarter of the pad: 1 proximal / away from the thumb, 2 proximal / thumb side, 3 distal / away
-  from the thumb, 4 distal / thumb side).
-  The pads stand 6 mm proud of the palm (fingers slightly flexed), so they take the squeeze first.
+  the thumb and ring finger are rigid (they never touch the box; fewer DoF, faster).
+  Index and middle fingertips carry a pad with a 2x2 grid of touch taxels (touch sensors
+  `<side>_<finger>_force_1..4`, newtons of normal force on the taxel's quarter of the pad:
+  1 proximal / away from the thumb, 2 proximal / thumb side, 3 distal / away from the thumb,
+  4 distal / thumb side). The pads stand 6 mm proud of the palm (fingers slightly flexed), so
+  they take the squeeze first.
 
+  Contacts: the hand geoms have friction 0.05 and solmix 0.001, so the box's friction and
+  compliance (set per object by airec.py) govern every hand-box contact (MuJoCo takes the larger
+  friction of the two geoms and mixes solref by solmix).
   Collisions: only hands (palm, fingertip pads), the box and the table collide
   (the bits of box_task.xml: hand geoms contype 1, conaffinity 0); arm links are visual.
   Actuators: joint position servos (not mocap: a mocap palm carries no velocity and slides out
@@ -62,7 +66,7 @@
       </default>
       <default class="palm">
         <geom type="box" size="0.040 0.012 0.045" contype="1" conaffinity="0" group="2"
-              condim="4" friction="0.3 0.005 0.0001" solmix="0.001" rgba="0.3 0.3 0.33 1" mass="0.35"/>
+              condim="4" friction="0.05 0.005 0.0001" solmix="0.001" rgba="0.3 0.3 0.33 1" mass="0.35"/>
       </default>
       <default class="finger">
         <geom type="capsule" size="0.0085" rgba="0.3 0.3 0.33 1" mass="0.02"/>
@@ -72,7 +76,7 @@
       </default>
       <default class="pad">
         <geom type="box" size="0.009 0.0045 0.012" contype="1" conaffinity="0" group="2"
-              condim="4" friction="0.3 0.005 0.0001" solmix="0.001" rgba="0.15 0.15 0.16 1" mass="0.005"/>
+              condim="4" friction="0.05 0.005 0.0001" solmix="0.001" rgba="0.15 0.15 0.16 1" mass="0.005"/>
       </default>
       <default class="finger_spring">
         <!-- passive finger joint held open by a spring: F x 6 cm lever / 15 N m/rad, so 15 N on a
