@@ -7,15 +7,17 @@
         frames, as lerobot-train with a feed-forward policy) and whole-episode windows (what
         the recurrent SARNN policies train on: all 180 frames of both cameras at once).
 
-    python benchmarks/bench_collect.py generate --robot airec [--out DIR]
+    python benchmarks/bench_collect.py generate --robot airec [--storage video|png] [--out DIR]
         Times `lerobot-hdpl collect` for the full protocol (AIREC: 48 x 151 frames; goal
-        under 90 s on the 2-core development machine).
+        under 90 s on the 2-core development machine). Reports the load average, since the
+        development machine is shared.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import tempfile
@@ -117,15 +119,20 @@ def bench_generate(args) -> dict:
         shutil.rmtree(out)
     parser = argparse.ArgumentParser()
     collect.add_arguments(parser)
-    cargs = parser.parse_args(["--robot", args.robot, "--root", str(out), "--seed", "0", "--no-progress"])
+    cargs = parser.parse_args(["--robot", args.robot, "--root", str(out), "--seed", "0", "--no-progress",
+                               "--storage", args.storage])
+    load_before = os.getloadavg()[0]
     start = time.perf_counter()
     rc = collect.run(cargs)
     elapsed = time.perf_counter() - start
     from lerobot.datasets import LeRobotDataset
 
     ds = LeRobotDataset(cargs.repo_id or collect.default_repo_id(args.robot), root=out)
-    result = {"robot": args.robot, "rc": rc, "episodes": ds.num_episodes, "frames": ds.num_frames,
-              "seconds": round(elapsed, 1), "frames_per_s": round(ds.num_frames / elapsed, 1)}
+    result = {"robot": args.robot, "storage": args.storage, "rc": rc, "episodes": ds.num_episodes,
+              "frames": ds.num_frames, "seconds": round(elapsed, 1),
+              "frames_per_s": round(ds.num_frames / elapsed, 1),
+              "load_average_before_after": [round(load_before, 2), round(os.getloadavg()[0], 2)],
+              "cpus": os.cpu_count()}
     print(result, flush=True)
     return result
 
@@ -139,6 +146,7 @@ def main(argv=None) -> int:
     g = sub.add_parser("generate")
     g.add_argument("--robot", choices=["tomm", "airec"], default="airec")
     g.add_argument("--out", default=None)
+    g.add_argument("--storage", choices=["video", "png"], default="video")
     parser.add_argument("--json", default=None, help="also write the results here")
     args = parser.parse_args(argv)
     result = bench_storage(args) if args.what == "storage" else bench_generate(args)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -184,7 +185,7 @@ def main() -> None:
     acc = bf16_accuracy(args.threads)
     print(f"bf16 vs fp32: gradient cosine {acc['grad_cosine_bf16_vs_fp32']:.5f}, relative loss difference "
           + ", ".join(f"{k} {v:.2e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"))
-    payload = {"results": results, "summary": summary, "bf16_accuracy": acc, "torch": torch.__version__}
+    payload = {"load_average_1_5_15_min": os.getloadavg(), "cpu_count": os.cpu_count(), "results": results, "summary": summary, "bf16_accuracy": acc, "torch": torch.__version__}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(payload, indent=2))
     print(f"wrote {args.out}")

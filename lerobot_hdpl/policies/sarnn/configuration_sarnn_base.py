@@ -58,7 +58,7 @@ class SarnnConfigBase(PreTrainedConfig):
         conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
         activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
         train_bf16: In training, run the image encoder and decoder under bf16 autocast on CPU (AMX); the position encoder, softmax, LSTMs and losses stay fp32.
-        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU.
+        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU: about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
 
     Inference:
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
@@ -109,7 +109,7 @@ class SarnnConfigBase(PreTrainedConfig):
     # moves the attention peaks and its gradients then agree with fp32 only to cosine ~0.1 (the image
     # codec's agree to > 0.9999; benchmarks/bench_policy_train.py measures both).
     train_bf16: bool = True
-    inference_bf16: bool = True
+    inference_bf16: bool = False
 
     predict_images_at_inference: bool = False
     record_trace: bool = False

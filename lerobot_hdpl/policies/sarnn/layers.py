@@ -94,7 +94,7 @@ class InverseSpatialSoftmax(nn.Module):
 
 def conv_stack(k: int) -> nn.Sequential:
     """Three 3x3 valid convolutions 3 -> 16 -> 32 -> k, each followed by Leaky ReLU."""
-    act = nn.LeakyReLU(LEAKY_SLOPE)
+    act = nn.LeakyReLU(LEAKY_SLOPE, inplace=True)
     return nn.Sequential(
         nn.Conv2d(3, 16, 3), act, nn.Conv2d(16, 32, 3), act, nn.Conv2d(32, k, 3), act
     )
@@ -102,7 +102,7 @@ def conv_stack(k: int) -> nn.Sequential:
 
 def deconv_stack(k: int) -> nn.Sequential:
     """Three 3x3 transposed convolutions k -> 32 -> 16 -> 3 (the image decoder), Leaky ReLU after each."""
-    act = nn.LeakyReLU(LEAKY_SLOPE)
+    act = nn.LeakyReLU(LEAKY_SLOPE, inplace=True)
     return nn.Sequential(
         nn.ConvTranspose2d(k, 32, 3), act, nn.ConvTranspose2d(32, 16, 3), act, nn.ConvTranspose2d(16, 3, 3), act
     )
