@@ -246,3 +246,29 @@ def test_render_is_the_head_frame(env):
     assert frame.shape == (64, 128, 3)
     assert np.array_equal(frame[:, :64], obs["pixels"]["left"])
     assert np.array_equal(frame[:, 64:], obs["pixels"]["right"])
+
+
+def test_physics_blow_up_ends_the_episode_with_a_clear_outcome(monkeypatch):
+    """If MuJoCo ever diverges, the episode ends (fail, unstable) and observations stay finite."""
+    e = TommBoxLiftEnv(task="box_26cm")
+    obs0, _ = e.reset(seed=0)
+    original = e.robot.apply_command
+    calls = {"n": 0}
+
+    def corrupting(data, command):
+        original(data, command)
+        calls["n"] += 1
+        if calls["n"] > 7:
+            data.qvel[:] = 1e12  # a diverging integrator, as far as the checks can tell
+            data.ctrl[:] = np.nan
+
+    monkeypatch.setattr(e.robot, "apply_command", corrupting)
+    obs, _, term, trunc, info = e.step(e.expert_action())
+    assert not term  # the first step (5 ticks) was fine
+    obs, _, term, trunc, info = e.step(e.expert_action())
+    assert term and not trunc
+    assert info["outcome"] == "fail" and info["unstable"] is True
+    assert "physics unstable" in info["end_reason"]
+    assert np.all(np.isfinite(obs["agent_pos"]))
+    assert np.all(np.isfinite(e.data.qpos)) and np.all(np.isfinite(e.data.qvel))
+    e.close()

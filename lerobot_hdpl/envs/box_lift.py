@@ -39,6 +39,14 @@ REST_HEIGHT_EPS_M = 0.0005
 """The box is placed this far above the table so it settles without initial penetration."""
 
 
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
 def _yaw_quat(yaw_deg: float) -> np.ndarray:
     half = np.radians(yaw_deg) / 2.0
     return np.array([np.cos(half), 0.0, 0.0, np.sin(half)])
@@ -193,7 +201,7 @@ class BoxLiftEnv(gym.Env):
         reached = self._command
         for waypoint in interpolation_waypoints(self._command, target):
             self.robot.apply_command(d, waypoint)
-            warnings_before = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+            warnings_before = self._bad_state_warnings()
             mujoco.mj_step(m, d, nstep=PHYSICS_STEPS_PER_TICK)
             problem = self._instability(warnings_before)
             if problem:
@@ -240,10 +248,15 @@ class BoxLiftEnv(gym.Env):
         self._last_clamped = bool(np.any(clipped != a))
         return clipped
 
+    def _bad_state_warnings(self) -> int:
+        """MuJoCo's count of bad qpos / qvel / qacc / ctrl events (it resets the data on each)."""
+        w = self.data.warning
+        return sum(w[k].number for k in _BAD_STATE_WARNINGS)
+
     def _instability(self, warnings_before: int) -> str:
         d = self.data
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > warnings_before:
-            return "MuJoCo reported a bad acceleration (simulation reset)"
+        if self._bad_state_warnings() > warnings_before:
+            return "MuJoCo reported NaN, inf or huge values in the state (it reset the simulation)"
         if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
             return "non-finite state"
         if float(np.max(np.abs(d.qvel))) > RUNAWAY_SPEED:

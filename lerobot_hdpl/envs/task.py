@@ -6,7 +6,7 @@
 - fall (AIREC): grasped with both hands, then dropped; the episode ends at once. A robot without a
   `fall` class (TOMM) reports a drop as `fail`, which is how the paper counts a lost grasp there.
 - fail: everything else, chiefly never grasping with both hands.
-If the physics ever goes unstable (non-finite or runaway state, MuJoCo's bad-acceleration warning), the
+If the physics ever goes unstable (non-finite or runaway state, MuJoCo's bad-state warnings), the
 episode ends at once with outcome `fail` and `info["unstable"] = True`.
 """
 
