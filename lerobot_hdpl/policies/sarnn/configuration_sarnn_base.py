@@ -32,6 +32,7 @@ class SarnnConfigBase(PreTrainedConfig):
     """Fields shared by the hierarchical and the single SARNN policy.
 
     Features and side split:
+        normalization_mapping: LeRobot normalization per feature type: images as they come (float [0, 1]), state and action MIN_MAX ([-1, 1], mapped by the model to the paper's [0, 1]).
         left_image_key: Batch key of the left side's camera image (float [0, 1], CHW).
         right_image_key: Batch key of the right side's camera image.
         left_state_indices: Entries of `observation.state` that belong to the left side (None: the first half).
@@ -54,7 +55,7 @@ class SarnnConfigBase(PreTrainedConfig):
 
     Training windows:
         sequence_length: Frames per training sequence; the episode length (TOMM 180, AIREC 151) gives the paper's full BPTT.
-        start_at_episode_start: Start sequences only at each episode's first frame, from a zero state (False: any frame).
+        start_at_episode_start: Start sequences only at each episode's first frame, from a zero state (False: at any frame, padded past the end). Exact when episodes have sequence_length frames; LeRobot's sampler skips shorter episodes (with a warning) and starts longer ones at each of their first L - sequence_length + 1 frames.
         conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
         activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
         train_bf16: In training, run the image encoder and decoder under bf16 autocast on CPU (AMX); the position encoder, softmax, LSTMs and losses stay fp32.
