@@ -181,7 +181,7 @@ class TommExpert(Expert):
     own path and timing, both squeeze, lift in sync, hold, put back, release and retract.
 
     Variety by seed: start delay, per-arm reach duration and via point, approach clearance, grasp
-    height and fore-aft offset, squeeze depth, lift height and speed, hold time.
+    height and fore-aft offset, squeeze depth, lift height and speed, hold time, hand tremor.
     """
 
     SQUEEZE_DEPTH_M = (0.014, 0.024)
@@ -190,6 +190,9 @@ class TommExpert(Expert):
     CLEARANCE_M = (0.05, 0.08)
     PUT_DOWN_ABOVE_M = 0.003
     """Put the box down to this far above its start height, so it lands rather than being pressed."""
+    TREMOR_STD_M = 0.0015
+    TREMOR_CORRELATION = 0.8
+    """Hand tremor of a teleoperator: AR(1) noise per coordinate, std TREMOR_STD_M, step correlation."""
 
     def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
         u = rng.uniform
@@ -235,12 +238,19 @@ class TommExpert(Expert):
             values = [home, home, via, pre, squeeze, squeeze, lifted, lifted, down, down, released, home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
+        rho = self.TREMOR_CORRELATION
+        noise = rng.normal(0.0, self.TREMOR_STD_M * np.sqrt(1 - rho**2), (EPISODE_STEPS + 2, 6))
+        for t in range(1, len(noise)):
+            noise[t] += rho * noise[t - 1]
+        noise[0] = 0.0
+        self.tremor = noise
         self.squeeze_depth_m = depth
         self.lift_height_m = lift
 
     def action(self, step: int) -> np.ndarray:
         # The command for step `step` is where the hand should be one period later.
-        return np.concatenate([traj(step + 1) for traj in self.trajectories])
+        tremor = self.tremor[min(step + 1, len(self.tremor) - 1)]
+        return np.concatenate([traj(step + 1) for traj in self.trajectories]) + tremor
 
 
 class TommBoxLiftEnv(BoxLiftEnv):
