@@ -37,6 +37,7 @@ class BoxLiftEnvConfig(EnvConfig):
     box_yaw_deg: float | None = None
     box_position: list[float] | None = None
     box_rgba: list[float] | None = None
+    box_solref: list[float] | None = None
     position_jitter_m: float = 0.005
     features: dict[str, PolicyFeature] = field(default_factory=dict)
     features_map: dict[str, str] = field(
@@ -81,7 +82,7 @@ class BoxLiftEnvConfig(EnvConfig):
         for name in ("box_width", "box_depth", "box_height", "box_mass", "box_friction", "box_yaw_deg"):
             if getattr(self, name) is not None:
                 kwargs[name] = getattr(self, name)
-        for name in ("box_position", "box_rgba"):
+        for name in ("box_position", "box_rgba", "box_solref"):
             if getattr(self, name) is not None:
                 kwargs[name] = tuple(getattr(self, name))
         return kwargs
