@@ -354,3 +354,39 @@ def test_config_files_parse_as_lerobot_train_configs(path):
     assert cfg.dataset.repo_id == f"hdpl/{robot}_box_lift"
     assert cfg.policy.sequence_length == {"tomm": 180, "airec": 151}[robot]
     assert cfg.policy.drop_n_last_frames == cfg.policy.sequence_length - 1  # whole episodes from frame 0
+
+
+def test_push_model_to_hub_uploads_a_loadable_checkpoint_offline(tmp_path, monkeypatch):
+    """PreTrainedPolicy.push_model_to_hub with the Hub replaced by a folder copy (no network)."""
+    import shutil
+    import types
+
+    import draccus
+    import lerobot.policies.pretrained as pretrained
+    from lerobot.configs.train import TrainPipelineConfig
+
+    uploaded = tmp_path / "hub"
+
+    class FakeApi:
+        def create_repo(self, repo_id, private=None, exist_ok=False):
+            return types.SimpleNamespace(repo_id=repo_id)
+
+        def upload_folder(self, repo_id, folder_path, **kw):
+            shutil.copytree(folder_path, uploaded / repo_id)
+            return types.SimpleNamespace(repo_url=types.SimpleNamespace(url=f"https://hub.invalid/{repo_id}"))
+
+    monkeypatch.setattr(pretrained, "HfApi", FakeApi)
+    root = __import__("pathlib").Path(__file__).parents[1] / "configs" / "hierarchical_sarnn_tomm_cpu.json"
+    cfg = draccus.parse(TrainPipelineConfig, config_path=str(root), args=[])
+    policy = make_policy(repo_id="someone/hsarnn_tomm")
+    cfg.policy = policy.config
+    # LeRobot's card template is fetched from the Hub; a local card keeps the test offline.
+    from huggingface_hub import ModelCard
+
+    monkeypatch.setattr(policy, "generate_model_card", lambda *a, **k: ModelCard("---\nlicense: apache-2.0\n---\n# test"))
+    policy.push_model_to_hub(cfg)
+    folder = uploaded / "someone/hsarnn_tomm"
+    assert (folder / "model.safetensors").exists() and (folder / "README.md").exists()
+    loaded = get_policy_class("hierarchical_sarnn").from_pretrained(folder)
+    for k, v in policy.state_dict().items():
+        assert torch.equal(v, loaded.state_dict()[k])
