@@ -251,11 +251,12 @@ class SarnnCore(nn.Module):
         device = state.device
         state01 = to_unit_range(state.float())
         action01 = to_unit_range(action.float())
-        noisy_state = state01
-        noisy_images = {side: images[side].float() for side in SIDES}
+        clean = {side: images[side].float().contiguous() for side in SIDES}
+        noisy_state, noisy_images = state01, clean
         if self.training and cfg.input_noise_std > 0:
             noisy_state = state01 + torch.randn_like(state01) * cfg.input_noise_std
-            noisy_images = {s: x + torch.randn_like(x) * cfg.input_noise_std for s, x in noisy_images.items()}
+            # In place: one extra copy of the image batch, not three.
+            noisy_images = {s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()}
 
         roll = self.rollout(noisy_images, noisy_state)
         enc_points, outs = roll["points"], roll["outs"]
@@ -274,19 +275,23 @@ class SarnnCore(nn.Module):
                 masked_mse(outs[s][2][:, :-1], enc_points[s][:, 1:], valid_next) for s in SIDES
             ) / 2
 
-        # Image loss on the valid (t, t+1) pairs only; the decoder runs on all of them at once.
-        sel = valid_next.reshape(-1)
-        n_valid = int(sel.sum())
+        # Image loss on the valid (t, t+1) pairs only; frames are gathered chunk by chunk inside the
+        # checkpointed function, so no copy of the selected images outlives its chunk.
+        pair_index = torch.nonzero(valid_next.reshape(-1)).squeeze(1)  # over (B, T-1)
+        n_valid = int(pair_index.numel())
+        frame_index = pair_index // (t - 1) * t + pair_index % (t - 1)  # frame t of each pair, in (B*T)
         image_sse = state.new_zeros((), dtype=torch.float32)
         if n_valid > 0 and cfg.image_loss_weight > 0:
             for s in SIDES:
-                src = noisy_images[s][:, :-1].reshape(-1, *noisy_images[s].shape[2:])[sel]
-                tgt = images[s][:, 1:].float().reshape(-1, *images[s].shape[2:])[sel]
-                pts = outs[s][2][:, :-1].reshape(-1, self.k, 2)[sel]
-                image_sse = image_sse + self._chunked(
-                    lambda a, p, y, s=s: self._image_sse(s, a, p, y).reshape(1), src, pts, tgt, reduce_sum=True
-                ).sum()
-            losses["image_loss"] = image_sse / (2 * n_valid * images["left"][0, 0].numel())
+                src_all = noisy_images[s].reshape(b * t, *noisy_images[s].shape[2:])
+                tgt_all = clean[s].reshape(b * t, *clean[s].shape[2:])
+                pts = outs[s][2][:, :-1].reshape(-1, self.k, 2).index_select(0, pair_index)
+
+                def chunk_sse(p, idx, s=s, src_all=src_all, tgt_all=tgt_all):
+                    return self._image_sse(s, src_all.index_select(0, idx), p, tgt_all.index_select(0, idx + 1)).reshape(1)
+
+                image_sse = image_sse + self._chunked(chunk_sse, pts, frame_index, reduce_sum=True).sum()
+            losses["image_loss"] = image_sse / (2 * n_valid * clean["left"][0, 0].numel())
         else:
             losses["image_loss"] = image_sse
 
