@@ -122,15 +122,21 @@ def bench_generate(args) -> dict:
     cargs = parser.parse_args(["--robot", args.robot, "--root", str(out), "--seed", "0", "--no-progress",
                                "--storage", args.storage])
     load_before = os.getloadavg()[0]
-    start = time.perf_counter()
+    import resource
+
+    def cpu_s() -> float:
+        own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+    start, cpu0 = time.perf_counter(), cpu_s()
     rc = collect.run(cargs)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, cpu_s() - cpu0
     from lerobot.datasets import LeRobotDataset
 
     ds = LeRobotDataset(cargs.repo_id or collect.default_repo_id(args.robot), root=out)
     result = {"robot": args.robot, "storage": args.storage, "rc": rc, "episodes": ds.num_episodes,
               "frames": ds.num_frames, "seconds": round(elapsed, 1),
-              "frames_per_s": round(ds.num_frames / elapsed, 1),
+              "frames_per_s": round(ds.num_frames / elapsed, 1), "cpu_seconds": round(cpu, 1),
               "load_average_before_after": [round(load_before, 2), round(os.getloadavg()[0], 2)],
               "cpus": os.cpu_count()}
     print(result, flush=True)

@@ -133,7 +133,7 @@ def test_hard_kill_recovers_to_the_last_finished_episode(tmp_path):
     root = tmp_path / "killed"
     sidecar = root / "meta" / collect.PROTOCOL_FILE
     cmd = [sys.executable, "-m", "lerobot_hdpl.datasets.collect", "--robot", "tomm", "--root", str(root),
-           "--episodes", "3", "--storage", "png", "--no-progress"]
+           "--episodes", "3", "--storage", "png", "--checkpoint-every", "1", "--no-progress"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 180
     try:

@@ -19,10 +19,12 @@ Each episode carries its condition twice: as per-frame features `condition.objec
 keys), and in `meta/hdpl_protocol.json` with the object names, seeds and outcomes. The task
 string names the object and position.
 
-Every finished episode is made durable before the next one starts (the dataset is finalized
-and reopened with `LeRobotDataset.resume`), so an interrupted run (Ctrl-C, SIGTERM, a crash,
-even a kill) keeps every finished episode; running the same command again resumes after the
-last one. A folder that holds another dataset, or a dataset recorded with other arguments, is
+An interrupted run keeps every finished episode: on Ctrl-C, SIGTERM or an error the episode
+in progress is dropped and the dataset finalized, so stock `LeRobotDataset` reads it at once,
+and running the same command again resumes after the last finished episode. Against a hard
+kill (SIGKILL, power loss) the dataset is checkpointed every `--checkpoint-every` episodes
+(default 4: finalized, its meta/ copied aside, reopened with `LeRobotDataset.resume`); the
+next run returns such a folder to its last checkpoint and goes on from there. A folder that holds another dataset, or a dataset recorded with other arguments, is
 refused with a message saying what is there.
 """
 
@@ -100,6 +102,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="re-run a demonstration that does not succeed up to this many times")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
+    parser.add_argument("--checkpoint-every", type=int, default=4,
+                        help="make the dataset durable against a hard kill every N episodes (Ctrl-C, "
+                             "SIGTERM and errors keep every finished episode regardless)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -335,6 +340,8 @@ def collect(args) -> int:
     except ValueError as exc:
         raise CollectError(str(exc)) from exc
     n_episodes = protocol.n_episodes if args.episodes is None else args.episodes
+    if args.checkpoint_every < 1:
+        raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
         raise CollectError(f"--episodes must be 1..{protocol.n_episodes} for {args.robot}, got {n_episodes}")
     root = Path(args.root).expanduser().resolve()
@@ -377,15 +384,16 @@ def collect(args) -> int:
                 logger.warning("episode %d kept although it ended %s after %d retries",
                                item["episode_index"], result["outcome"], args.max_retries)
             dataset.save_episode()
-            # make the episode durable before the next one: finalize, checkpoint, reopen
-            dataset.finalize()
             record["episodes"].append({**item, "seed": seed, "retries": attempt, **result})
-            _checkpoint(root, record)
-            if item["episode_index"] + 1 < n_episodes:
-                dataset = LeRobotDataset.resume(repo_id, root=root, **_writer_kwargs(use_videos))
             bar.update(1)
             bar.set_postfix_str(f"{result['condition']['object']} p{result['condition']['position_index']} "
                                 f"{result['outcome']}")
+            last = item["episode_index"] + 1 == n_episodes
+            if len(record["episodes"]) % args.checkpoint_every == 0 and not last:
+                # durable against a hard kill: finalize, checkpoint, reopen (LeRobot resume)
+                dataset.finalize()
+                _checkpoint(root, record)
+                dataset = LeRobotDataset.resume(repo_id, root=root, **_writer_kwargs(use_videos))
     except (KeyboardInterrupt, _Interrupted):
         interrupted = True
     finally:
@@ -394,6 +402,8 @@ def collect(args) -> int:
         if dataset.has_pending_frames():
             dataset.clear_episode_buffer()  # the unfinished episode is dropped, never half-saved
         dataset.finalize()
+        if dataset.meta.total_episodes == len(record["episodes"]):
+            _checkpoint(root, record)  # Ctrl-C, SIGTERM, an error: every finished episode is kept
         teleop.disconnect()
         robot.disconnect()
 
