@@ -175,20 +175,17 @@ class SarnnCore(nn.Module):
         points, _ = vision.spatial_softmax(feats)
         return points
 
-    def _image_sse(self, side: str, images: Tensor, points: Tensor, targets: Tensor) -> Tensor:
-        """Sum of squared errors of the next images decoded from `images` gated by `points`."""
-        vision = self.vision[side]
-        images = images.contiguous(memory_format=torch.channels_last)
-        with self._conv_autocast(images.device, "codec"):
-            pred = vision.decode(vision.encode_features(images), points)
-        return ((pred.float() - targets) ** 2).sum()
-
     def _predict_images(self, side: str, images: Tensor, points: Tensor) -> Tensor:
+        """Next images (N, 3, H, W) decoded from `images` gated by the heatmaps of `points`."""
         vision = self.vision[side]
         images = images.contiguous(memory_format=torch.channels_last)
         with self._conv_autocast(images.device, "codec"):
             pred = vision.decode(vision.encode_features(images), points)
-        return pred.float().contiguous()
+        return pred.float()
+
+    def _image_sse(self, side: str, images: Tensor, points: Tensor, targets: Tensor) -> Tensor:
+        """Sum of squared errors of the predicted next images against `targets`."""
+        return ((self._predict_images(side, images, points) - targets) ** 2).sum()
 
     def _chunked(self, fn, *tensors: Tensor, reduce_sum: bool = False):
         """Apply fn to chunks of `conv_chunk_frames` frames along the leading dim; in training with
@@ -337,6 +334,6 @@ class SarnnCore(nn.Module):
             }
         )
         if predict_images:
-            trace["left_image_pred"] = self._predict_images("left", images["left"].float(), pl)
-            trace["right_image_pred"] = self._predict_images("right", images["right"].float(), pr)
+            for side, pts in (("left", pl), ("right", pr)):
+                trace[f"{side}_image_pred"] = self._predict_images(side, images[side].float(), pts).contiguous()
         return action, new_state, trace
