@@ -6,6 +6,8 @@ Goal (issue 2): >= 200 steps/s on the 2-core development machine, i.e. 20x real 
 
 Reports, per robot: full env steps/s following the scripted expert (contacts, squeeze, lift) and
 under random actions, plus the per-step cost of the parts (physics, rendering, low-level command).
+On a shared machine wall-clock rates fall with the load; steps per CPU-second of the process (all its
+threads) is the figure that does not, and the load average is recorded with the results.
 """
 
 from __future__ import annotations
@@ -24,18 +26,20 @@ from lerobot_hdpl.envs import ENVS
 from lerobot_hdpl.envs.box_lift import PHYSICS_STEPS_PER_TICK
 
 
-def _expert_rate(env, episodes: int) -> tuple[float, int]:
-    steps, elapsed = 0, 0.0
+def _expert_rate(env, episodes: int) -> tuple[float, float, int]:
+    """(wall-clock steps/s, steps per CPU-second of this process, steps) following the expert."""
+    steps, elapsed, cpu = 0, 0.0, 0.0
     for seed in range(episodes):
         env.reset(seed=seed)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         while True:
             _, _, term, trunc, _ = env.step(env.expert_action())
             steps += 1
             if term or trunc:
                 break
         elapsed += time.perf_counter() - t
-    return steps / elapsed, steps
+        cpu += time.process_time() - c
+    return steps / elapsed, steps / cpu, steps
 
 
 def _random_rate(env, steps: int) -> float:
@@ -95,28 +99,34 @@ def main(argv: list[str] | None = None) -> int:
 
     results = {
         "machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
-                    "mujoco_gl": os.environ.get("MUJOCO_GL", "")},
+                    "mujoco_gl": os.environ.get("MUJOCO_GL", ""),
+                    "load_average_1min_at_start": round(os.getloadavg()[0], 2)},
         "goal_steps_per_s": 200,
         "robots": {},
     }
     for name in args.robot or sorted(ENVS):
         env = ENVS[name]()
-        expert_rate, steps = _expert_rate(env, args.episodes)
+        expert_rate, expert_cpu_rate, steps = _expert_rate(env, args.episodes)
         random_rate = _random_rate(env, args.random_steps)
         parts = _parts_ms(env)
         env.close()
         results["robots"][name] = {
             "expert_steps_per_s": round(expert_rate, 1),
             "expert_steps": steps,
+            "expert_steps_per_cpu_s": round(expert_cpu_rate, 1),
             "random_steps_per_s": round(random_rate, 1),
             "real_time_factor": round(expert_rate / 10.0, 1),
             **parts,
         }
         print(
-            f"{name:6s} expert {expert_rate:7.1f} steps/s ({steps} steps, {expert_rate / 10:.0f}x real time)  "
+            f"{name:6s} expert {expert_rate:7.1f} steps/s ({steps} steps, {expert_rate / 10:.0f}x real time; "
+            f"{expert_cpu_rate:.1f} per CPU-second)  "
             f"random {random_rate:7.1f} steps/s  | per step: physics {parts['physics_50_steps_ms']:.2f} ms, "
             f"render {parts['render_64x128_ms']:.2f} ms, low level {parts['low_level_5_ticks_ms']:.2f} ms"
         )
+    results["machine"]["load_average_1min_at_end"] = round(os.getloadavg()[0], 2)
+    print(f"load average (1 min) {results['machine']['load_average_1min_at_start']} -> "
+          f"{results['machine']['load_average_1min_at_end']} on {os.cpu_count()} CPUs (shared machines read low)")
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {args.json}")

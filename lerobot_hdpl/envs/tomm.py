@@ -121,6 +121,12 @@ class TommRobot(SimRobot):
 
     def __init__(self, model: mujoco.MjModel):
         super().__init__(model)
+        table = model.geom("table_top")
+        table_top = float(model.body("table").pos[2] + table.pos[2] + table.size[2])
+        pad = model.geom("left_palm_pad").size
+        expected = (TABLE_TOP_Z, PAD_HALF_THICKNESS_M, PALM_HALF_HEIGHT_M)
+        if not np.allclose((table_top, pad[2], pad[1]), expected, atol=1e-9):
+            raise ValueError("tomm.py constants (TABLE_TOP_Z, PAD_HALF_THICKNESS_M, PALM_HALF_HEIGHT_M) disagree with the MJCF")
         self.chains = [
             IKChain.from_names(model, [f"{s}_{j}" for j in UR5_JOINTS], f"{s}_hand_point") for s in SIDES
         ]
