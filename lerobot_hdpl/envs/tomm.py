@@ -211,10 +211,8 @@ class TommExpert(Expert):
         fore_aft = u(-0.02, 0.02)
         depth = u(*self.SQUEEZE_DEPTH_M)
         lift = u(*self.LIFT_HEIGHT_M)
-        keyframes = []  # per side: (steps, values)
         t_reach0 = u(3, 10)
-        t_contact = None
-        plans = []
+        plans = []  # per side: the poses and reach timing of its own path
         for k, sign in enumerate((1.0, -1.0)):  # left hand on the box's +y side, right on -y
             face = box + sign * lateral * c.width_m / 2.0 + np.array([fore_aft + u(-0.01, 0.01), 0.0, 0.0])
             face[2] = grasp_z
@@ -234,7 +232,8 @@ class TommExpert(Expert):
         t_settle = t_down + u(3, 6)
         t_release = t_settle + u(8, 11)
         t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
-        for k, (home, via, pre, face, out, t_start, t_pre) in enumerate(plans):
+        keyframes = []  # per side: one KeyframeTrajectory; lift, hold and put-down share their times
+        for home, via, pre, face, out, t_start, t_pre in plans:
             squeeze = face - out * depth
             lifted = squeeze + np.array([0.0, 0.0, lift])
             down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
