@@ -66,7 +66,9 @@ def reference_step(policy):
             feats[s] = core.vision[s].encode_features(img)
         sides = core._split_state(to_unit_range(obs["observation.state"]))
         x = {s: torch.cat([pts[s].flatten(-2), sides[s]], -1) for s in SIDES}
-        h_l, h_r, state["rec"], _ = core.recurrent_step(core.project_inputs(x["left"], x["right"]), state["rec"])
+        h_l, h_r, state["rec"], _ = core.recurrent_step(
+            core.project_inputs(x["left"], x["right"]), state["rec"]
+        )
         outs = {"left": core.heads["left"](h_l), "right": core.heads["right"](h_r)}
         images = {s: core.vision[s].decode(feats[s], outs[s][2]) for s in SIDES}
         return core._merge_action(outs["left"][1], outs["right"][1]), images
@@ -142,7 +144,10 @@ def main() -> None:
                 )
                 policy.reset()
                 policy.config.predict_images_at_inference = True
-                record(f"{kind} select_action + images (bf16)", _time_episode(policy.select_action, frames, args.warmup))
+                record(
+                    f"{kind} select_action + images (bf16)",
+                    _time_episode(policy.select_action, frames, args.warmup),
+                )
                 policy.config.predict_images_at_inference = False
 
     ref_policy = make_policy("hierarchical_sarnn", inference_bf16=False)
@@ -174,9 +179,13 @@ def main() -> None:
         a32, a16 = fp32.select_action(f), bf16.select_action(f)
         d_action = max(d_action, (a32 - a16).abs().max().item())
         for s in SIDES:
-            d_points = max(d_points, (fp32.last_step[f"{s}_points"] - bf16.last_step[f"{s}_points"]).abs().max().item())
+            d_points = max(
+                d_points, (fp32.last_step[f"{s}_points"] - bf16.last_step[f"{s}_points"]).abs().max().item()
+            )
     accuracy = {"max_abs_action_diff_normalized": d_action, "max_abs_point_diff": d_points}
-    print(f"bf16 vs fp32 inference over the episode: max |d action| {d_action:.2e} (of range 2), max |d point| {d_points:.2e} (of range 1)")
+    print(
+        f"bf16 vs fp32 inference over the episode: max |d action| {d_action:.2e} (of range 2), max |d point| {d_points:.2e} (of range 1)"
+    )
 
     ours = results["hierarchical_sarnn select_action fp32"]["p50_ms"]
     ours_bf16 = results["hierarchical_sarnn select_action bf16"]["p50_ms"]
@@ -187,10 +196,20 @@ def main() -> None:
         "speedup_bf16_vs_per_step_reference": ref / ours_bf16,
         "act_chunk_vs_ours_fp32": act_p50 / ours,
     }
-    print(f"hierarchical_sarnn select_action is {ref / ours:.1f}x (fp32, default) / {ref / ours_bf16:.1f}x (bf16) "
-          f"faster than the per-step reference; one ACT chunk costs {act_p50 / ours:.0f}x one fp32 step")
-    payload = {"load_average_1_5_15_min": os.getloadavg(), "cpu_count": os.cpu_count(), "threads": args.threads, "steps": args.steps, "results": results, "summary": summary,
-               "bf16_accuracy": accuracy, "torch": torch.__version__}
+    print(
+        f"hierarchical_sarnn select_action is {ref / ours:.1f}x (fp32, default) / {ref / ours_bf16:.1f}x (bf16) "
+        f"faster than the per-step reference; one ACT chunk costs {act_p50 / ours:.0f}x one fp32 step"
+    )
+    payload = {
+        "load_average_1_5_15_min": os.getloadavg(),
+        "cpu_count": os.cpu_count(),
+        "threads": args.threads,
+        "steps": args.steps,
+        "results": results,
+        "summary": summary,
+        "bf16_accuracy": accuracy,
+        "torch": torch.__version__,
+    }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(payload, indent=2))
     print(f"wrote {args.out}")

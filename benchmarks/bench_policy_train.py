@@ -74,7 +74,9 @@ def per_step_reference_loss(policy, batch) -> torch.Tensor:
         loss = loss + cfg.point_loss_weight * masked_mse(pp, ep, valid) / 2
         pi = torch.stack([p[s] for p in pred_img[:-1]], 1)
         loss = loss + cfg.image_loss_weight * masked_mse(pi, images[s][:, 1:], valid) / 2
-    loss = loss + cfg.action_loss_weight * masked_mse(torch.stack(pred_action, 1), action, ~batch["action_is_pad"])
+    loss = loss + cfg.action_loss_weight * masked_mse(
+        torch.stack(pred_action, 1), action, ~batch["action_is_pad"]
+    )
     return loss
 
 
@@ -83,14 +85,18 @@ def child(args) -> dict:
     torch.manual_seed(0)
     variant = args.child
     t = args.ref_steps if variant == "per-step-fp32" else args.steps
-    policy = make_policy("hierarchical_sarnn", sequence_length=max(t, 2), train_bf16=(variant == "batched-bf16"))
+    policy = make_policy(
+        "hierarchical_sarnn", sequence_length=max(t, 2), train_bf16=(variant == "batched-bf16")
+    )
     policy.train()
     opt = torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-7)
     batch = sequence_batch(b=args.episodes, t=t)
     # Warm up oneDNN's kernels on a small batch (not timed, not in the peak figure's way).
     warm = sequence_batch(b=2, t=4)
     for _ in range(2):
-        loss = per_step_reference_loss(policy, warm) if variant == "per-step-fp32" else policy.forward(warm)[0]
+        loss = (
+            per_step_reference_loss(policy, warm) if variant == "per-step-fp32" else policy.forward(warm)[0]
+        )
         loss.backward()
         opt.zero_grad()
     rss_before = _peak_rss_mb()
@@ -137,7 +143,9 @@ def bf16_accuracy(threads: int) -> dict:
         grads[bf] = torch.cat([p.grad.flatten() for p in policy.parameters() if p.grad is not None])
         losses[bf] = info | {"total": float(loss.detach())}
     cos = torch.nn.functional.cosine_similarity(grads[False], grads[True], dim=0).item()
-    rel = {k: abs(losses[True][k] - losses[False][k]) / max(abs(losses[False][k]), 1e-12) for k in losses[False]}
+    rel = {
+        k: abs(losses[True][k] - losses[False][k]) / max(abs(losses[False][k]), 1e-12) for k in losses[False]
+    }
     return {"grad_cosine_bf16_vs_fp32": cos, "relative_loss_difference": rel}
 
 
@@ -159,18 +167,25 @@ def main() -> None:
     results = []
     for variant in args.variants.split(","):
         cmd = [sys.executable, __file__, "--child", variant] + [
-            f"--{k.replace('_', '-')}={getattr(args, k)}" for k in ("episodes", "steps", "ref_steps", "threads", "repeats")
+            f"--{k.replace('_', '-')}={getattr(args, k)}"
+            for k in ("episodes", "steps", "ref_steps", "threads", "repeats")
         ]
         out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
         r = json.loads(out)
         if variant == "per-step-fp32":
             growth = (r["peak_rss_mb"] - r["peak_rss_mb_before_timed"]) / r["frames_per_batch"]
-            r["extrapolated_peak_rss_mb_at_full_length"] = r["peak_rss_mb_before_timed"] + growth * args.episodes * args.steps
+            r["extrapolated_peak_rss_mb_at_full_length"] = (
+                r["peak_rss_mb_before_timed"] + growth * args.episodes * args.steps
+            )
         results.append(r)
         print(
             f"{variant:14s} {r['episodes']}x{r['steps']} frames  {r['frames_per_s']:8.1f} frames/s  "
             f"peak RSS {r['peak_rss_mb']:8.0f} MB"
-            + (f"  (at {args.episodes}x{args.steps}: ~{r['extrapolated_peak_rss_mb_at_full_length']:.0f} MB extrapolated)" if "extrapolated_peak_rss_mb_at_full_length" in r else ""),
+            + (
+                f"  (at {args.episodes}x{args.steps}: ~{r['extrapolated_peak_rss_mb_at_full_length']:.0f} MB extrapolated)"
+                if "extrapolated_peak_rss_mb_at_full_length" in r
+                else ""
+            ),
             flush=True,
         )
     by = {r["variant"]: r for r in results}
@@ -178,14 +193,29 @@ def main() -> None:
     if "per-step-fp32" in by:
         for v in ("batched-bf16", "batched-fp32"):
             if v in by:
-                summary[f"speedup_{v}_vs_per_step_fp32"] = by[v]["frames_per_s"] / by["per-step-fp32"]["frames_per_s"]
+                summary[f"speedup_{v}_vs_per_step_fp32"] = (
+                    by[v]["frames_per_s"] / by["per-step-fp32"]["frames_per_s"]
+                )
                 print(f"speed-up {v} vs per-step fp32: {summary[f'speedup_{v}_vs_per_step_fp32']:.1f}x")
     if "batched-bf16" in by and "batched-fp32" in by:
-        summary["speedup_bf16_vs_fp32"] = by["batched-bf16"]["frames_per_s"] / by["batched-fp32"]["frames_per_s"]
+        summary["speedup_bf16_vs_fp32"] = (
+            by["batched-bf16"]["frames_per_s"] / by["batched-fp32"]["frames_per_s"]
+        )
     acc = bf16_accuracy(args.threads)
-    print(f"bf16 vs fp32: gradient cosine {acc['grad_cosine_bf16_vs_fp32']:.5f}, relative loss difference "
-          + ", ".join(f"{k} {v:.2e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"))
-    payload = {"load_average_1_5_15_min": os.getloadavg(), "cpu_count": os.cpu_count(), "results": results, "summary": summary, "bf16_accuracy": acc, "torch": torch.__version__}
+    print(
+        f"bf16 vs fp32: gradient cosine {acc['grad_cosine_bf16_vs_fp32']:.5f}, relative loss difference "
+        + ", ".join(
+            f"{k} {v:.2e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"
+        )
+    )
+    payload = {
+        "load_average_1_5_15_min": os.getloadavg(),
+        "cpu_count": os.cpu_count(),
+        "results": results,
+        "summary": summary,
+        "bf16_accuracy": acc,
+        "torch": torch.__version__,
+    }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(payload, indent=2))
     print(f"wrote {args.out}")

@@ -2,12 +2,11 @@
 
 import pytest
 import torch
-
-import lerobot_hdpl  # noqa: F401  (registers the policy types)
 from lerobot.configs import PreTrainedConfig
 from lerobot.datasets import EpisodeAwareSampler
 from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
+import lerobot_hdpl  # noqa: F401  (registers the policy types)
 from lerobot_hdpl.policies.sarnn.core import to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_config, make_policy, sequence_batch, step_batch
 
@@ -30,7 +29,10 @@ def _one_thread():
 def test_lerobot_finds_config_policy_and_processors_by_name(kind):
     assert kind in PreTrainedConfig.get_known_choices()
     cls = get_policy_class(kind)
-    assert cls.__name__ == {"hierarchical_sarnn": "HierarchicalSarnnPolicy", "single_sarnn": "SingleSarnnPolicy"}[kind]
+    assert (
+        cls.__name__
+        == {"hierarchical_sarnn": "HierarchicalSarnnPolicy", "single_sarnn": "SingleSarnnPolicy"}[kind]
+    )
     pre, post = make_pre_post_processors(make_config(kind))
     assert any("normalizer" in type(s).__name__.lower() for s in pre.steps)
     assert any("unnormalizer" in type(s).__name__.lower() for s in post.steps)
@@ -95,7 +97,14 @@ def test_hierarchical_trace_holds_left_right_union_states_and_images_when_asked(
     for t in range(4):
         policy.select_action(step_batch(batch, t))
     stacked = policy.stacked_trace()
-    for key, n in [("left_h", 50), ("left_c", 50), ("right_h", 50), ("right_c", 50), ("union_h", 20), ("union_c", 20)]:
+    for key, n in [
+        ("left_h", 50),
+        ("left_c", 50),
+        ("right_h", 50),
+        ("right_c", 50),
+        ("union_h", 20),
+        ("union_c", 20),
+    ]:
         assert stacked[key].shape == (4, 1, n)
     assert stacked["left_image_pred"].shape == (4, 1, 3, 64, 64)
     policy.reset()
@@ -115,7 +124,17 @@ def test_default_side_split_is_halves_and_custom_split_is_honoured():
         left_action_indices=[0, 2, 4],
         right_action_indices=[1, 3, 5],
     )
-    policy = make_policy(**{k: getattr(cfg, k) for k in ("left_state_indices", "right_state_indices", "left_action_indices", "right_action_indices")})
+    policy = make_policy(
+        **{
+            k: getattr(cfg, k)
+            for k in (
+                "left_state_indices",
+                "right_state_indices",
+                "left_action_indices",
+                "right_action_indices",
+            )
+        }
+    )
     # The left LSTM's inputs are its 10 point coordinates and the 5 even state entries.
     assert policy.model.left_lstm.input_size == 15
     batch = sequence_batch(b=1, t=3)
@@ -209,13 +228,18 @@ def test_select_action_steps_match_the_batched_training_rollout(kind):
     batch = sequence_batch(b=2, t=6)
     with torch.no_grad():
         roll = policy.model.rollout(
-            {s: batch[f"observation.images.{s}"] for s in ("left", "right")}, to_unit_range(batch["observation.state"])
+            {s: batch[f"observation.images.{s}"] for s in ("left", "right")},
+            to_unit_range(batch["observation.state"]),
         )
     policy.reset()
     for t in range(6):
         policy.select_action(step_batch(batch, t))
-        torch.testing.assert_close(policy.last_step["left_points_pred"], roll["outs"]["left"][2][:, t], atol=1e-5, rtol=1e-4)
-        torch.testing.assert_close(policy.last_step["state_pred"][:, 5:], roll["outs"]["right"][0][:, t], atol=1e-5, rtol=1e-4)
+        torch.testing.assert_close(
+            policy.last_step["left_points_pred"], roll["outs"]["left"][2][:, t], atol=1e-5, rtol=1e-4
+        )
+        torch.testing.assert_close(
+            policy.last_step["state_pred"][:, 5:], roll["outs"]["right"][0][:, t], atol=1e-5, rtol=1e-4
+        )
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -272,7 +296,11 @@ def test_point_loss_ramps_in_with_optimizer_steps():
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_save_pretrained_from_pretrained_equality(kind, tmp_path):
-    policy = make_policy(kind, sequence_length=7, union_mode="add") if kind == "hierarchical_sarnn" else make_policy(kind, hidden_size=64)
+    policy = (
+        make_policy(kind, sequence_length=7, union_mode="add")
+        if kind == "hierarchical_sarnn"
+        else make_policy(kind, hidden_size=64)
+    )
     policy.train_steps += 3
     policy.save_pretrained(tmp_path)
     loaded = get_policy_class(kind).from_pretrained(tmp_path)
@@ -285,7 +313,9 @@ def test_save_pretrained_from_pretrained_equality(kind, tmp_path):
     policy.reset()
     loaded.reset()
     for t in range(3):
-        assert torch.equal(policy.select_action(step_batch(batch, t)), loaded.select_action(step_batch(batch, t)))
+        assert torch.equal(
+            policy.select_action(step_batch(batch, t)), loaded.select_action(step_batch(batch, t))
+        )
 
 
 # --- bad input -----------------------------------------------------------------------------------------
@@ -343,7 +373,9 @@ def test_nan_observation_is_refused_and_no_nan_action_is_ever_returned():
 # --- configs/ -------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("path", sorted(__import__("pathlib").Path(__file__).parents[1].joinpath("configs").glob("*_sarnn_*.json")))
+@pytest.mark.parametrize(
+    "path", sorted(__import__("pathlib").Path(__file__).parents[1].joinpath("configs").glob("*_sarnn_*.json"))
+)
 def test_config_files_parse_as_lerobot_train_configs(path):
     import draccus
     from lerobot.configs.train import TrainPipelineConfig
@@ -383,7 +415,9 @@ def test_push_model_to_hub_uploads_a_loadable_checkpoint_offline(tmp_path, monke
     # LeRobot's card template is fetched from the Hub; a local card keeps the test offline.
     from huggingface_hub import ModelCard
 
-    monkeypatch.setattr(policy, "generate_model_card", lambda *a, **k: ModelCard("---\nlicense: apache-2.0\n---\n# test"))
+    monkeypatch.setattr(
+        policy, "generate_model_card", lambda *a, **k: ModelCard("---\nlicense: apache-2.0\n---\n# test")
+    )
     policy.push_model_to_hub(cfg)
     folder = uploaded / "someone/hsarnn_tomm"
     assert (folder / "model.safetensors").exists() and (folder / "README.md").exists()

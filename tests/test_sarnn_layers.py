@@ -5,7 +5,12 @@ import math
 import pytest
 import torch
 
-from lerobot_hdpl.policies.sarnn.layers import InverseSpatialSoftmax, SarnnVision, SpatialSoftmax, feature_map_size
+from lerobot_hdpl.policies.sarnn.layers import (
+    InverseSpatialSoftmax,
+    SarnnVision,
+    SpatialSoftmax,
+    feature_map_size,
+)
 
 
 def test_spatial_softmax_finds_the_hot_pixel_as_normalized_xy():

@@ -19,13 +19,17 @@ pytestmark = pytest.mark.slow
 
 BIN = Path(sys.executable).parent
 EPISODE_LEN = 8
-STATE_NAMES = [f"{s}_{n}" for s in ("left", "right") for n in ("hand_x", "hand_y", "hand_z", "force", "proximity")]
+STATE_NAMES = [
+    f"{s}_{n}" for s in ("left", "right") for n in ("hand_x", "hand_y", "hand_z", "force", "proximity")
+]
 ACTION_NAMES = [f"{s}_hand_{a}" for s in ("left", "right") for a in "xyz"]
 
 
 def _env() -> dict:
     # One thread per process: the test machines are shared and OpenMP spin-waits badly when oversubscribed.
-    return dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", HF_HUB_OFFLINE="1", WANDB_MODE="disabled")
+    return dict(
+        os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", HF_HUB_OFFLINE="1", WANDB_MODE="disabled"
+    )
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +44,9 @@ def dataset_root(tmp_path_factory) -> Path:
         "observation.state": {"dtype": "float32", "shape": (10,), "names": STATE_NAMES},
         "action": {"dtype": "float32", "shape": (6,), "names": ACTION_NAMES},
     }
-    ds = LeRobotDataset.create("hdpl/tomm_synthetic", fps=10, features=features, root=root, robot_type="tomm_sim", use_videos=False)
+    ds = LeRobotDataset.create(
+        "hdpl/tomm_synthetic", fps=10, features=features, root=root, robot_type="tomm_sim", use_videos=False
+    )
     rng = np.random.default_rng(0)
     for _ in range(3):
         for t in range(EPISODE_LEN):
@@ -99,7 +105,9 @@ def _load_and_act(checkpoint: Path, root: Path) -> torch.Tensor:
     actions = []
     for i in range(EPISODE_LEN):
         frame = ds[i]
-        obs = {k: frame[k] for k in ("observation.images.left", "observation.images.right", "observation.state")}
+        obs = {
+            k: frame[k] for k in ("observation.images.left", "observation.images.right", "observation.state")
+        }
         actions.append(post(policy.select_action(pre(obs))))
     actions = torch.cat(actions)
     assert actions.shape == (EPISODE_LEN, 6) and torch.isfinite(actions).all()
@@ -108,8 +116,9 @@ def _load_and_act(checkpoint: Path, root: Path) -> torch.Tensor:
 
 def _has_tomm_env() -> bool:
     try:
-        import lerobot_hdpl.envs  # noqa: F401
         from lerobot.envs.configs import EnvConfig
+
+        import lerobot_hdpl.envs  # noqa: F401
 
         return "tomm" in EnvConfig.get_known_choices()
     except Exception:
@@ -160,7 +169,15 @@ def test_lerobot_train_resume_continues_the_run(dataset_root, tmp_path):
         ]
     )
     config_path = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
-    log = _run([str(BIN / "lerobot-train"), f"--config_path={config_path}", "--resume=true", "--steps=4", "--save_freq=2"])
+    log = _run(
+        [
+            str(BIN / "lerobot-train"),
+            f"--config_path={config_path}",
+            "--resume=true",
+            "--steps=4",
+            "--save_freq=2",
+        ]
+    )
     assert "step:3" in log and "step:1 " not in log
     from safetensors.torch import load_file
 
@@ -180,6 +197,8 @@ def test_accelerate_launch_two_cpu_processes(dataset_root, tmp_path):
         "--dynamo_backend=no",
         f"--main_process_port={29500 + os.getpid() % 1000}",
     ]
-    log = _train("hierarchical_sarnn", dataset_root, tmp_path / "train", 2, "--batch_size=1", launcher=launcher)
+    log = _train(
+        "hierarchical_sarnn", dataset_root, tmp_path / "train", 2, "--batch_size=1", launcher=launcher
+    )
     assert "Effective batch size: 1 x 2 = 2" in log
     assert (tmp_path / "train" / "checkpoints" / "000002" / "pretrained_model" / "model.safetensors").exists()

@@ -59,7 +59,10 @@ class HierarchicalSarnnCore(SarnnCore):
 
     def project_inputs(self, x_left: Tensor, x_right: Tensor) -> dict[str, Tensor]:
         # Each side's input projection sees only that side's points and state.
-        return {"left": input_projection(x_left, self.left_lstm), "right": input_projection(x_right, self.right_lstm)}
+        return {
+            "left": input_projection(x_left, self.left_lstm),
+            "right": input_projection(x_right, self.right_lstm),
+        }
 
     def eq1_side_lstms(
         self, proj: dict[str, Tensor], state: dict[str, Tensor]
@@ -78,7 +81,9 @@ class HierarchicalSarnnCore(SarnnCore):
         """Eq. 2: x_t^u = Concatenate(c_t^l, c_t^r); x^_{t+1}^u, h_t^u = LSTM_Union(x_t^u, h_{t-1}^u);
         c^_{t+1}^l, c^_{t+1}^r = Split(x^_{t+1}^u). Returns (c^_{t+1}^l, c^_{t+1}^r, h_t^u, c_t^u)."""
         x_union = torch.cat([c_left, c_right], dim=-1)
-        union_h, union_c = lstm_cell(input_projection(x_union, self.union_lstm), union_h, union_c, self.union_lstm)
+        union_h, union_c = lstm_cell(
+            input_projection(x_union, self.union_lstm), union_h, union_c, self.union_lstm
+        )
         x_hat = self.union_readout(union_h)
         c_hat_left, c_hat_right = x_hat.split(self.config.side_hidden_size, dim=-1)
         return c_hat_left, c_hat_right, union_h, union_c
@@ -97,7 +102,14 @@ class HierarchicalSarnnCore(SarnnCore):
             next_l, next_r = c_hat_l, c_hat_r
         else:  # "add"
             next_l, next_r = c_l + c_hat_l, c_r + c_hat_r
-        new = {"left_h": h_l, "left_c": next_l, "right_h": h_r, "right_c": next_r, "union_h": u_h, "union_c": u_c}
+        new = {
+            "left_h": h_l,
+            "left_c": next_l,
+            "right_h": h_r,
+            "right_c": next_r,
+            "union_h": u_h,
+            "union_c": u_c,
+        }
         return h_l, h_r, new, extra
 
 

@@ -124,9 +124,13 @@ class SarnnConfigBase(PreTrainedConfig):
     def __post_init__(self):
         super().__post_init__()
         if self.n_obs_steps != 1:
-            raise ValueError(f"SARNN policies read one observation per step; got n_obs_steps={self.n_obs_steps}")
+            raise ValueError(
+                f"SARNN policies read one observation per step; got n_obs_steps={self.n_obs_steps}"
+            )
         if self.sequence_length < 2:
-            raise ValueError(f"sequence_length must be >= 2 (a step and its successor); got {self.sequence_length}")
+            raise ValueError(
+                f"sequence_length must be >= 2 (a step and its successor); got {self.sequence_length}"
+            )
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
 
@@ -188,7 +192,9 @@ class SarnnConfigBase(PreTrainedConfig):
         if self.robot_state_feature is None:
             raise ValueError(f"'{OBS_STATE}' is required among the input features; got {sorted(inputs)}")
         if self.action_feature is None:
-            raise ValueError(f"'{ACTION}' is required among the output features; got {sorted(self.output_features or {})}")
+            raise ValueError(
+                f"'{ACTION}' is required among the output features; got {sorted(self.output_features or {})}"
+            )
         self.side_split()  # raises on a split that does not fit
 
     # --- side split -----------------------------------------------------------------------------
@@ -224,7 +230,9 @@ class SarnnConfigBase(PreTrainedConfig):
             if set(left) & set(right):
                 raise ValueError(f"left and right {what} indices overlap: {sorted(set(left) & set(right))}")
             if what == "action" and sorted(left + right) != list(range(dim)):
-                raise ValueError(f"left and right action indices must cover all {dim} action entries exactly once")
+                raise ValueError(
+                    f"left and right action indices must cover all {dim} action entries exactly once"
+                )
             if not left or not right:
                 raise ValueError(f"each side needs at least one {what} entry; got left={left}, right={right}")
             split[f"left_{what}"], split[f"right_{what}"] = left, right

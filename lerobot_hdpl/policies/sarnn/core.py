@@ -253,7 +253,9 @@ class SarnnCore(nn.Module):
         if self.training and cfg.input_noise_std > 0:
             noisy_state = state01 + torch.randn_like(state01) * cfg.input_noise_std
             # In place: one extra copy of the image batch, not three.
-            noisy_images = {s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()}
+            noisy_images = {
+                s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()
+            }
 
         roll = self.rollout(noisy_images, noisy_state)
         enc_points, outs = roll["points"], roll["outs"]
@@ -263,14 +265,14 @@ class SarnnCore(nn.Module):
             valid_action = ~action_pad
             target_state = self._split_state(state01)
             losses = {}
-            losses["state_loss"] = sum(
-                masked_mse(outs[s][0][:, :-1], target_state[s][:, 1:], valid_next) for s in SIDES
-            ) / 2
+            losses["state_loss"] = (
+                sum(masked_mse(outs[s][0][:, :-1], target_state[s][:, 1:], valid_next) for s in SIDES) / 2
+            )
             pred_action = self._merge_action(outs["left"][1], outs["right"][1])
             losses["action_loss"] = masked_mse(pred_action, action01, valid_action)
-            losses["point_loss"] = sum(
-                masked_mse(outs[s][2][:, :-1], enc_points[s][:, 1:], valid_next) for s in SIDES
-            ) / 2
+            losses["point_loss"] = (
+                sum(masked_mse(outs[s][2][:, :-1], enc_points[s][:, 1:], valid_next) for s in SIDES) / 2
+            )
 
         # Image loss on the valid (t, t+1) pairs only; frames are gathered chunk by chunk inside the
         # checkpointed function, so no copy of the selected images outlives its chunk.
@@ -285,7 +287,9 @@ class SarnnCore(nn.Module):
                 pts = outs[s][2][:, :-1].reshape(-1, self.k, 2).index_select(0, pair_index)
 
                 def chunk_sse(p, idx, s=s, src_all=src_all, tgt_all=tgt_all):
-                    return self._image_sse(s, src_all.index_select(0, idx), p, tgt_all.index_select(0, idx + 1)).reshape(1)
+                    return self._image_sse(
+                        s, src_all.index_select(0, idx), p, tgt_all.index_select(0, idx + 1)
+                    ).reshape(1)
 
                 image_sse = image_sse + self._chunked(chunk_sse, pts, frame_index, reduce_sum=True).sum()
             losses["image_loss"] = image_sse / (2 * n_valid * clean["left"][0, 0].numel())
@@ -305,7 +309,11 @@ class SarnnCore(nn.Module):
     # --- inference: one step ----------------------------------------------------------------------
     @torch.no_grad()
     def step(
-        self, images: dict[str, Tensor], state: Tensor, rec_state: dict[str, Tensor] | None, predict_images: bool
+        self,
+        images: dict[str, Tensor],
+        state: Tensor,
+        rec_state: dict[str, Tensor] | None,
+        predict_images: bool,
     ) -> tuple[Tensor, dict[str, Tensor], dict[str, Tensor]]:
         """One 10 Hz step: images[side] (B, 3, H, W) in [0, 1], state (B, S) in [-1, 1].
 
@@ -335,5 +343,7 @@ class SarnnCore(nn.Module):
         )
         if predict_images:
             for side, pts in (("left", pl), ("right", pr)):
-                trace[f"{side}_image_pred"] = self._predict_images(side, images[side].float(), pts).contiguous()
+                trace[f"{side}_image_pred"] = self._predict_images(
+                    side, images[side].float(), pts
+                ).contiguous()
         return action, new_state, trace

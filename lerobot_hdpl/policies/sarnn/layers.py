@@ -53,7 +53,9 @@ class SpatialSoftmax(nn.Module):
         self.temperature = temperature
         grid_x, grid_y = _grid(height, width)
         # (H*W, 2) so that the expectation is one matrix product.
-        self.register_buffer("grid_xy", torch.stack([grid_x, grid_y], dim=-1).reshape(-1, 2), persistent=False)
+        self.register_buffer(
+            "grid_xy", torch.stack([grid_x, grid_y], dim=-1).reshape(-1, 2), persistent=False
+        )
 
     def forward(self, x: Tensor) -> tuple[Tensor, Tensor]:
         b, k, h, w = x.shape
@@ -95,16 +97,19 @@ class InverseSpatialSoftmax(nn.Module):
 def conv_stack(k: int) -> nn.Sequential:
     """Three 3x3 valid convolutions 3 -> 16 -> 32 -> k, each followed by Leaky ReLU."""
     act = nn.LeakyReLU(LEAKY_SLOPE, inplace=True)
-    return nn.Sequential(
-        nn.Conv2d(3, 16, 3), act, nn.Conv2d(16, 32, 3), act, nn.Conv2d(32, k, 3), act
-    )
+    return nn.Sequential(nn.Conv2d(3, 16, 3), act, nn.Conv2d(16, 32, 3), act, nn.Conv2d(32, k, 3), act)
 
 
 def deconv_stack(k: int) -> nn.Sequential:
     """Three 3x3 transposed convolutions k -> 32 -> 16 -> 3 (the image decoder), Leaky ReLU after each."""
     act = nn.LeakyReLU(LEAKY_SLOPE, inplace=True)
     return nn.Sequential(
-        nn.ConvTranspose2d(k, 32, 3), act, nn.ConvTranspose2d(32, 16, 3), act, nn.ConvTranspose2d(16, 3, 3), act
+        nn.ConvTranspose2d(k, 32, 3),
+        act,
+        nn.ConvTranspose2d(32, 16, 3),
+        act,
+        nn.ConvTranspose2d(16, 3, 3),
+        act,
     )
 
 

@@ -24,10 +24,9 @@ appended to `policy.trace`; `policy.stacked_trace()` stacks them to (T, B, ...) 
 from __future__ import annotations
 
 import torch
-from torch import Tensor
-
 from lerobot.policies.pretrained import PreTrainedPolicy
 from lerobot.utils.constants import ACTION, OBS_STATE
+from torch import Tensor
 
 from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 from lerobot_hdpl.policies.sarnn.core import SIDES, SarnnCore
@@ -132,13 +131,17 @@ class SarnnPolicyBase(PreTrainedPolicy):
     def forward(self, batch: dict[str, Tensor], reduction: str = "mean") -> tuple[Tensor, dict]:
         """Training loss on sequences (B, T, ...) from LeRobot's delta indices, masked by `*_is_pad`."""
         if reduction != "mean":
-            raise NotImplementedError(f"{self.name} computes a batch-mean loss only (got reduction={reduction!r})")
+            raise NotImplementedError(
+                f"{self.name} computes a batch-mean loss only (got reduction={reduction!r})"
+            )
         images = self._check_observation(batch, sequence=True)
         state = batch[OBS_STATE]
         b, t = state.shape[:2]
         action = batch[ACTION]
         if action.dim() != 3 or action.shape[:2] != (b, t):
-            raise ValueError(f"{self.name}: '{ACTION}' has shape {tuple(action.shape)}; expected ({b}, {t}, A)")
+            raise ValueError(
+                f"{self.name}: '{ACTION}' has shape {tuple(action.shape)}; expected ({b}, {t}, A)"
+            )
         no_pad = torch.zeros(b, t, dtype=torch.bool, device=state.device)
         state_pad = batch.get(f"{OBS_STATE}_is_pad", no_pad)
         for key in (self.config.left_image_key, self.config.right_image_key):

@@ -50,4 +50,6 @@ def sequence_batch(b=2, t=6, state_dim=10, action_dim=6, image=IMG, seed=0):
 
 
 def step_batch(seq: dict, t: int) -> dict:
-    return {k: seq[k][:, t] for k in ("observation.images.left", "observation.images.right", "observation.state")}
+    return {
+        k: seq[k][:, t] for k in ("observation.images.left", "observation.images.right", "observation.state")
+    }

@@ -23,7 +23,9 @@ class SingleSarnnCore(SarnnCore):
     config: SingleSarnnConfig
 
     def build_recurrence(self) -> None:
-        self.lstm = nn.LSTMCell(self.side_input_dims["left"] + self.side_input_dims["right"], self.config.hidden_size)
+        self.lstm = nn.LSTMCell(
+            self.side_input_dims["left"] + self.side_input_dims["right"], self.config.hidden_size
+        )
 
     @property
     def side_hidden_sizes(self) -> tuple[int, int]:
@@ -31,7 +33,10 @@ class SingleSarnnCore(SarnnCore):
 
     def initial_state(self, batch_size: int, device: torch.device) -> dict[str, Tensor]:
         n = self.config.hidden_size
-        return {"h": torch.zeros(batch_size, n, device=device), "c": torch.zeros(batch_size, n, device=device)}
+        return {
+            "h": torch.zeros(batch_size, n, device=device),
+            "c": torch.zeros(batch_size, n, device=device),
+        }
 
     def project_inputs(self, x_left: Tensor, x_right: Tensor) -> dict[str, Tensor]:
         return {"both": input_projection(torch.cat([x_left, x_right], dim=-1), self.lstm)}
