@@ -187,3 +187,25 @@ def test_expert_succeeds_on_every_position_quick(task):
 def test_expert_success_rate_at_least_95_percent(task):
     rate, outcomes = _success_rate(task, range(21))  # 7 seeds per table position
     assert rate >= 0.95, outcomes
+
+
+def test_box_friction_governs_the_grasp():
+    """The palm pads defer to the box's friction: a slippery box slips out of the expert's squeeze."""
+    env = TommBoxLiftEnv(task="box_26cm", box_friction=0.1)
+    env.reset(seed=0)
+    for _ in range(60):  # into the squeeze
+        env.step(env.expert_action())
+    d, m = env.data, env.model
+    pad_box = [
+        d.contact.friction[i][0]
+        for i in range(d.ncon)
+        if {m.geom(d.contact.geom[i][0]).name, m.geom(d.contact.geom[i][1]).name} == {"left_palm_pad", "box_geom"}
+    ]
+    assert pad_box and np.allclose(pad_box, 0.1)
+    while True:
+        _, _, term, trunc, info = env.step(env.expert_action())
+        if term or trunc:
+            break
+    # Never lifted; then the hands come down on the box's top edges, which stops the controller.
+    assert info["outcome"] in ("fail", "force_error") and not info["lifted"] and not info["is_success"]
+    env.close()

@@ -62,7 +62,10 @@ def test_only_palms_box_table_floor_collide(model):
     assert not model.body_mocapid[model.body("left_palm").id] >= 0
     assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and model.opt.impratio == 10
     g = model.geom("left_palm_pad").id
-    assert model.geom_condim[g] == 4 and model.geom_friction[g][0] == 1.0
+    # condim 4; the pad defers friction (MuJoCo takes the larger) and compliance (solmix) to the box,
+    # whose cardboard friction is 1.0 as measured for a squeeze grasp.
+    assert model.geom_condim[g] == 4 and model.geom_friction[g][0] < 0.1 and model.geom_solmix[g] < 0.01
+    assert model.geom_priority[g] == 0
 
 
 def test_rendering_is_lean(model):

@@ -23,8 +23,10 @@
         <joint type="slide" axis="0 0 1" stiffness="500" springref="0" damping="8" range="-0.03 0.0005" armature="0.01"/>
       </default>
       <default class="palm">
+        <!-- the pad defers friction and compliance to what it touches (MuJoCo takes the larger friction
+             and mixes solref by solmix), so each box's own friction (cardboard 1.0) and solref apply -->
         <geom type="box" size="0.05 0.045 0.01" rgba="0.15 0.15 0.15 1" contype="1" conaffinity="0"
-              condim="4" friction="1 0.02 0.001" solref="0.004 1" priority="1"/>
+              condim="4" friction="0.05 0.005 0.0001" solmix="0.001"/>
       </default>
       <default class="skin">
         <site type="box" size="0.055 0.05 0.02" pos="0 0 0.01" rgba="0.2 0.6 1 0.0"/>
