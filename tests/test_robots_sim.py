@@ -149,3 +149,48 @@ def test_stock_lerobot_record_airec(tmp_path):
     assert ds.meta.robot_type == "airec_sim" and ds.meta.video_keys  # stock default: video
     assert ds.features["observation.state"]["names"] == names.AIREC_STATE_NAMES
     assert ds[0]["observation.images.right"].shape == (3, 64, 64)
+
+
+def test_feature_suffix_for_lerobot_rollout():
+    robot = make_robot_from_config(TommSimConfig(id="suffix", feature_suffix=".pos"))
+    assert list(robot.action_features) == [n + ".pos" for n in names.TOMM_ACTION_NAMES]
+    robot.connect()
+    try:
+        obs = robot.get_observation()
+        assert set(n + ".pos" for n in names.TOMM_STATE_NAMES) <= set(obs)
+        teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id="suffix"))
+        teleop.connect()
+        action = teleop.get_action()
+        assert set(action) == set(robot.action_features)
+        plain = {n.removesuffix(".pos"): v for n, v in action.items()}  # plain names are accepted too
+        assert robot.send_action(plain) == pytest.approx(action)
+    finally:
+        robot.disconnect()
+
+
+def test_stock_lerobot_rollout_runs_a_policy_on_the_sim(tmp_path):
+    """An (untrained) hierarchical_sarnn checkpoint made from a collect dataset, run by lerobot-rollout."""
+    pytest.importorskip("lerobot_hdpl.policies.hierarchical_sarnn")
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.datasets import LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+
+    from lerobot_hdpl.datasets import collect
+
+    root = tmp_path / "ds"
+    parser = __import__("argparse").ArgumentParser()
+    collect.add_arguments(parser)
+    assert collect.run(parser.parse_args(["--robot", "tomm", "--root", str(root), "--episodes", "1",
+                                          "--storage", "png", "--no-progress"])) == 0
+    meta = LeRobotDatasetMetadata(collect.default_repo_id("tomm"), root=root)
+    cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
+    policy = make_policy(cfg, ds_meta=meta)
+    pre, post = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    ckpt = tmp_path / "policy"
+    for part in (policy, pre, post):
+        part.save_pretrained(ckpt)
+    proc = _run([str(BIN / "lerobot-rollout"), "--strategy.type=base", f"--policy.path={ckpt}",
+                 "--robot.type=tomm_sim", "--robot.id=rollout", "--robot.feature_suffix=.pos",
+                 "--duration=1.5", "--fps=10", "--task=Lift the box", "--play_sounds=false", "--device=cpu"],
+                tmp_path)
+    assert "TommSim connected" in proc.stdout + proc.stderr

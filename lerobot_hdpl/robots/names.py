@@ -40,23 +40,40 @@ ROBOT_NAMES = {
 """robot family -> (state names, action names)."""
 
 
-def observation_features(family: str) -> dict[str, type | tuple]:
-    """LeRobot `observation_features`: named floats, then the two 64x64x3 cameras."""
+ROLLOUT_SUFFIX = ".pos"
+"""`lerobot-rollout` 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`
+(rollout/context.py); a robot config's `feature_suffix=".pos"` makes ours pass that filter."""
+
+
+def observation_features(family: str, suffix: str = "") -> dict[str, type | tuple]:
+    """LeRobot `observation_features`: named floats (+ `suffix`), then the two 64x64x3 cameras."""
     state_names, _ = ROBOT_NAMES[family]
-    return {**dict.fromkeys(state_names, float), **dict.fromkeys(CAMERAS, IMAGE_SHAPE)}
+    return {**dict.fromkeys((n + suffix for n in state_names), float), **dict.fromkeys(CAMERAS, IMAGE_SHAPE)}
 
 
-def action_features(family: str) -> dict[str, type]:
+def action_features(family: str, suffix: str = "") -> dict[str, type]:
     _, action_names = ROBOT_NAMES[family]
-    return dict.fromkeys(action_names, float)
+    return dict.fromkeys((n + suffix for n in action_names), float)
 
 
-def action_to_array(action: dict, names: list[str]):
-    """Named action dict -> float32 vector in `names` order; a clear error on missing names."""
+def action_to_array(action: dict, names: list[str], suffix: str = ""):
+    """Named action dict -> float32 vector in `names` order; a clear error on missing names.
+
+    Accepts each name with or without `suffix`, so a teleoperator that speaks the plain
+    names drives a robot configured with a suffix.
+    """
     import numpy as np
 
-    missing = [n for n in names if n not in action]
+    values, missing = [], []
+    for n in names:
+        if n + suffix in action:
+            values.append(float(action[n + suffix]))
+        elif n in action:
+            values.append(float(action[n]))
+        else:
+            missing.append(n + suffix)
     if missing:
-        extra = sorted(set(action) - set(names))
+        expected = {n + suffix for n in names} | set(names)
+        extra = sorted(set(action) - expected)
         raise KeyError(f"action is missing {missing}" + (f" (it has unexpected {extra})" if extra else ""))
-    return np.asarray([float(action[n]) for n in names], dtype=np.float32)
+    return np.asarray(values, dtype=np.float32)

@@ -55,14 +55,18 @@ class RealBimanualRobot(Robot):
         self.bridge = None
         self.controller: InterpolatingController | None = None
         self.state_names, self.action_names = names.ROBOT_NAMES[self.family]
+        suffix = getattr(config, "feature_suffix", "")
+        self.feature_suffix = suffix
+        self.state_keys = [n + suffix for n in self.state_names]
+        self.action_keys = [n + suffix for n in self.action_names]
 
     @cached_property
     def observation_features(self) -> dict:
-        return names.observation_features(self.family)
+        return names.observation_features(self.family, self.feature_suffix)
 
     @cached_property
     def action_features(self) -> dict:
-        return names.action_features(self.family)
+        return names.action_features(self.family, self.feature_suffix)
 
     @property
     def is_connected(self) -> bool:
@@ -131,7 +135,7 @@ class RealBimanualRobot(Robot):
     @check_if_not_connected
     def get_observation(self) -> dict:
         state = self._read_state()
-        obs = {n: float(v) for n, v in zip(self.state_names, state, strict=True)}
+        obs = {n: float(v) for n, v in zip(self.state_keys, state, strict=True)}
         image = self._read_head_image()
         obs["left"] = crop_and_resize(image, self.config.left_crop, "left")
         obs["right"] = crop_and_resize(image, self.config.right_crop, "right")
@@ -140,8 +144,8 @@ class RealBimanualRobot(Robot):
     @check_if_not_connected
     def send_action(self, action: dict) -> dict:
         """Set the next 10 Hz target (clamped); raises ForceLimitExceeded after a force stop."""
-        target = self.controller.set_target(names.action_to_array(action, self.action_names))
-        return {n: float(v) for n, v in zip(self.action_names, target, strict=True)}
+        target = self.controller.set_target(names.action_to_array(action, self.action_names, self.feature_suffix))
+        return {n: float(v) for n, v in zip(self.action_keys, target, strict=True)}
 
     def reset_force_stop(self) -> None:
         """Re-arm the controller after a force stop (refused while the force is still high)."""

@@ -42,6 +42,10 @@ class SimBimanualRobot(Robot):
         self.cameras: dict = {}  # rendered by the env, not LeRobot cameras
         self.env = None
         self.state_names, self.action_names = names.ROBOT_NAMES[self.family]
+        suffix = getattr(config, "feature_suffix", "")
+        self.feature_suffix = suffix
+        self.state_keys = [n + suffix for n in self.state_names]
+        self.action_keys = [n + suffix for n in self.action_names]
         self.last_obs: dict | None = None
         self.last_info: dict = {}
         self.episodes_started = 0
@@ -50,11 +54,11 @@ class SimBimanualRobot(Robot):
 
     @cached_property
     def observation_features(self) -> dict:
-        return names.observation_features(self.family)
+        return names.observation_features(self.family, self.feature_suffix)
 
     @cached_property
     def action_features(self) -> dict:
-        return names.action_features(self.family)
+        return names.action_features(self.family, self.feature_suffix)
 
     @property
     def is_connected(self) -> bool:
@@ -109,7 +113,7 @@ class SimBimanualRobot(Robot):
 
     def _to_robot_obs(self, obs: dict) -> dict:
         state = np.asarray(obs["agent_pos"], dtype=np.float32)
-        out = {n: float(v) for n, v in zip(self.state_names, state, strict=True)}
+        out = {n: float(v) for n, v in zip(self.state_keys, state, strict=True)}
         out["left"] = np.asarray(obs["pixels"]["left"], dtype=np.uint8)
         out["right"] = np.asarray(obs["pixels"]["right"], dtype=np.uint8)
         return out
@@ -120,7 +124,7 @@ class SimBimanualRobot(Robot):
 
     @check_if_not_connected
     def send_action(self, action: dict) -> dict:
-        command = names.action_to_array(action, self.action_names)
+        command = names.action_to_array(action, self.action_names, self.feature_suffix)
         obs, _reward, terminated, truncated, info = self.env.step(command)
         self.episode_steps += 1
         self.last_obs, self.last_info = obs, dict(info)
@@ -130,14 +134,14 @@ class SimBimanualRobot(Robot):
             logger.info("%s episode ended after %d steps: %s", self, self.episode_steps, info.get("outcome"))
             if self.config.auto_reset:  # the next observation is the next episode's first
                 self.reset_episode()
-        return {n: float(v) for n, v in zip(self.action_names, command, strict=True)}
+        return {n: float(v) for n, v in zip(self.action_keys, command, strict=True)}
 
     def expert_action(self) -> dict:
         """The scripted demonstrator's next command for the current episode, named."""
         if self.episode_done:
             raise RuntimeError("the episode has ended; call reset_episode() (or set auto_reset=True)")
         q = np.asarray(self.unwrapped.expert_action(), dtype=np.float32)
-        return {n: float(v) for n, v in zip(self.action_names, q, strict=True)}
+        return {n: float(v) for n, v in zip(self.action_keys, q, strict=True)}
 
     @check_if_not_connected
     def disconnect(self) -> None:

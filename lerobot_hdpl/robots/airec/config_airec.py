@@ -26,6 +26,9 @@ class AirecConfig(RobotConfig):
         force_limit_n: any fingertip force above this stops all commands.
         low_level_rate_hz: rate of the Eq. 3 interpolated commands (paper: 50 Hz).
         connect_timeout_s: how long `connect()` waits for every topic's first message.
+        feature_suffix: appended to every motor/sensor feature name. Leave empty for recording
+            (the dataset names of docs/architecture.md); `.pos` for `lerobot-rollout`, which in
+            LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
     """
 
     left_joint_state_topic: str = "/airec/left_arm/joint_states"
@@ -42,6 +45,7 @@ class AirecConfig(RobotConfig):
     force_limit_n: float = 15.0
     low_level_rate_hz: int = 50
     connect_timeout_s: float = 5.0
+    feature_suffix: str = ""
 
     def __post_init__(self):
         super().__post_init__()

@@ -21,6 +21,9 @@ class AirecSimConfig(RobotConfig):
             the env picks it from the seed). With `seed`, they reproduce a recorded episode,
             e.g. for `lerobot-replay` (the values are in a collect dataset's
             meta/hdpl_protocol.json).
+        feature_suffix: appended to every motor/sensor feature name. Leave empty for recording
+            (the dataset names of docs/architecture.md); `.pos` for `lerobot-rollout`, which in
+            LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
     """
 
     task: str = "taught"
@@ -28,3 +31,4 @@ class AirecSimConfig(RobotConfig):
     auto_reset: bool = True
     condition_index: int | None = None
     repetition: int | None = None
+    feature_suffix: str = ""

@@ -25,6 +25,9 @@ class TommConfig(RobotConfig):
         force_limit_n: a skin force above this stops all commands (the paper's force error).
         low_level_rate_hz: rate of the Eq. 3 interpolated commands (paper: 50 Hz).
         connect_timeout_s: how long `connect()` waits for every topic's first message.
+        feature_suffix: appended to every motor/sensor feature name. Leave empty for recording
+            (the dataset names of docs/architecture.md); `.pos` for `lerobot-rollout`, which in
+            LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
     """
 
     left_hand_pose_topic: str = "/tomm/left_hand/pose"
@@ -41,6 +44,7 @@ class TommConfig(RobotConfig):
     force_limit_n: float = 20.0
     low_level_rate_hz: int = 50
     connect_timeout_s: float = 5.0
+    feature_suffix: str = ""
 
     def __post_init__(self):
         super().__post_init__()

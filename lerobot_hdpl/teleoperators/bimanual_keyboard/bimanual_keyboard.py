@@ -186,9 +186,9 @@ class BimanualKeyboard(Teleoperator):
             self.target = None
         if self.target is None or self.robot.episode_steps == 0:
             obs = self.robot.get_observation()  # start from where the hands are
-            self.target = np.asarray([obs[n] for n in self.robot.action_names], dtype=np.float64)
+            self.target = np.asarray([obs[n] for n in self.robot.action_keys], dtype=np.float64)
         self.target = apply_keys(self.robot.family, self.target, self._drain(), self.state, self.config)
-        return {n: float(v) for n, v in zip(self.robot.action_names, self.target, strict=True)}
+        return {n: float(v) for n, v in zip(self.robot.action_keys, self.target, strict=True)}
 
     def send_feedback(self, feedback: dict) -> None:
         """No force feedback on a keyboard."""
