@@ -250,8 +250,21 @@ def test_render_is_the_head_frame(env):
 
 def test_physics_blow_up_ends_the_episode_with_a_clear_outcome(monkeypatch):
     """If MuJoCo ever diverges, the episode ends (fail, unstable) and observations stay finite."""
+    import mujoco
+
+    warnings = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warnings.append)  # instead of MUJOCO_LOG.TXT in the working directory
+    try:
+        _run_blow_up(monkeypatch)
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    assert any("unstable" in w.lower() for w in warnings)
+
+
+def _run_blow_up(monkeypatch):
     e = TommBoxLiftEnv(task="box_26cm")
-    obs0, _ = e.reset(seed=0)
+    e.reset(seed=0)
     original = e.robot.apply_command
     calls = {"n": 0}
 
