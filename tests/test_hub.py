@@ -142,3 +142,34 @@ def test_offline_pull_from_a_prepared_hub_cache(tomm_dataset, tmp_path):
     # LeRobot resolves its default revision ('v3.0') by listing the repo's tags on the Hub;
     # offline, pass revision="main" (lerobot-train: --dataset.revision=main).
     assert "DEFAULT needs-network" in out
+
+
+POLICY_PULL = """
+import sys
+import lerobot_hdpl
+from lerobot.configs.policies import PreTrainedConfig
+from lerobot.policies.factory import get_policy_class
+cfg = PreTrainedConfig.from_pretrained(sys.argv[1])
+policy = get_policy_class(cfg.type).from_pretrained(sys.argv[1])
+print("POLICY", cfg.type, sum(p.numel() for p in policy.parameters()))
+"""
+
+
+def test_offline_policy_checkpoint_from_a_prepared_hub_cache(tomm_dataset, tmp_path):
+    pytest.importorskip("lerobot_hdpl.policies.hierarchical_sarnn")
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.datasets import LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_policy
+
+    meta = LeRobotDatasetMetadata(REPO, root=tomm_dataset)
+    cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
+    policy = make_policy(cfg, ds_meta=meta)
+    ckpt = tmp_path / "ckpt"
+    policy.save_pretrained(ckpt)
+    hub.seed_hub_cache(ckpt, "me/hdpl_policy", tmp_path / "hf_cache", revisions=("main",), repo_type="model")
+    env = {**os.environ, "HF_HUB_CACHE": str(tmp_path / "hf_cache"), "HF_HUB_OFFLINE": "1"}
+    proc = subprocess.run([sys.executable, "-c", POLICY_PULL, "me/hdpl_policy"], env=env, capture_output=True,
+                          text=True, timeout=180)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    n_params = sum(p.numel() for p in policy.parameters())
+    assert f"POLICY hierarchical_sarnn {n_params}" in proc.stdout
