@@ -7,6 +7,10 @@
         frames, as lerobot-train with a feed-forward policy) and whole-episode windows (what
         the recurrent SARNN policies train on: all 180 frames of both cameras at once).
 
+    python benchmarks/bench_collect.py read DIR [DIR ...]
+        The same two read timings on datasets already written (e.g. one protocol collected
+        twice, with `--storage png` and `--storage video`).
+
     python benchmarks/bench_collect.py generate --robot airec [--storage video|png] [--out DIR]
         Times `lerobot-hdpl collect` for the full protocol (AIREC: 48 x 151 frames; goal
         under 90 s on the 2-core development machine). Reports the load average, since the
@@ -66,11 +70,11 @@ def _write(root: Path, use_videos: bool, episodes: int, frames: int) -> float:
     return time.perf_counter() - start
 
 
-def _read(root: Path, frames: int, n_random: int = 600) -> dict:
+def _read(root: Path, frames: int, n_random: int = 600, repo_id: str = "bench/storage") -> dict:
     import torch
     from lerobot.datasets import LeRobotDataset
 
-    ds = LeRobotDataset("bench/storage", root=root)
+    ds = LeRobotDataset(repo_id, root=root)
     order = np.random.default_rng(1).permutation(len(ds))[:n_random]
     ds[0]  # warm up (opens files, decoders)
     start = time.perf_counter()
@@ -80,7 +84,7 @@ def _read(root: Path, frames: int, n_random: int = 600) -> dict:
 
     window = [i / 10 for i in range(frames)]
     dsw = LeRobotDataset(
-        "bench/storage", root=root,
+        repo_id, root=root,
         delta_timestamps={"observation.images.left": window, "observation.images.right": window,
                           "observation.state": window, "action": window},
     )
@@ -108,6 +112,22 @@ def bench_storage(args) -> dict:
             print(label, results[label], flush=True)
     finally:
         shutil.rmtree(base, ignore_errors=True)
+    return results
+
+
+def bench_read(args) -> dict:
+    """Read speed of existing datasets (e.g. the same protocol collected with --storage png / video)."""
+    import json as _json
+
+    results = {}
+    for root in map(Path, args.roots):
+        info = _json.loads((root / "meta" / "info.json").read_text())
+        repo_id = _json.loads((root / "meta" / "hdpl_protocol.json").read_text())["repo_id"] \
+            if (root / "meta" / "hdpl_protocol.json").exists() else "bench/read"
+        frames = int(min(ep for ep in __import__("pandas").read_parquet(root / "meta" / "episodes")["length"]))
+        results[str(root)] = {"video": bool(info.get("video_path")) and any(
+            f.get("dtype") == "video" for f in info["features"].values()), **_read(root, frames, 300, repo_id)}
+        print(root, results[str(root)], flush=True)
     return results
 
 
@@ -149,13 +169,15 @@ def main(argv=None) -> int:
     s = sub.add_parser("storage")
     s.add_argument("--episodes", type=int, default=24)
     s.add_argument("--frames", type=int, default=180)
+    r = sub.add_parser("read")
+    r.add_argument("roots", nargs="+", help="dataset folders")
     g = sub.add_parser("generate")
     g.add_argument("--robot", choices=["tomm", "airec"], default="airec")
     g.add_argument("--out", default=None)
     g.add_argument("--storage", choices=["video", "png"], default="video")
     parser.add_argument("--json", default=None, help="also write the results here")
     args = parser.parse_args(argv)
-    result = bench_storage(args) if args.what == "storage" else bench_generate(args)
+    result = {"storage": bench_storage, "read": bench_read, "generate": bench_generate}[args.what](args)
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
     return 0

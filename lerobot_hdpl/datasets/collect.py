@@ -75,12 +75,15 @@ PROTOCOLS = {
 # torchcodec does not load there), two 64x64 cameras:
 #   read one whole-episode window (all frames, both cameras, state, action; what the SARNN
 #   policies train on: full BPTT from the first frame):
-#       AIREC sim, 151 frames:      PNG-in-parquet 511 ms (296 frames/s)   video 156 ms (970 frames/s)
+#       AIREC protocol, 48 x 151:   PNG-in-parquet 293 ms (515 frames/s)   video 119 ms (1267 frames/s)
+#       AIREC sim, 4 x 151 frames:  PNG-in-parquet 511 ms (296 frames/s)   video 156 ms (970 frames/s)
 #       synthetic, 24 x 180 frames: PNG-in-parquet 464 ms (388 frames/s)   video 139 ms (1292 frames/s)
-#   read single random frames: PNG 1032 / 848 frames/s, video 140 / 194 frames/s
-#   write (synthetic 24 x 180): PNG 16.5 s, video 27.8 s; size 2.4 MB vs 0.9 MB (4 AIREC episodes)
-# (`python benchmarks/bench_collect.py storage`). Training reads whole episodes, where video is
-# 3.3x faster, so video is the default; `--storage png` for frame-sampling policies.
+#   read single random frames: PNG 1022 / 1032 / 848 frames/s, video 170 / 140 / 194 frames/s
+#   write: synthetic 24 x 180 PNG 16.5 s, video 27.8 s; AIREC protocol 121 s vs 130 s wall on a
+#   loaded machine; size 23.3 MB vs 10.3 MB (AIREC protocol)
+# (`python benchmarks/bench_collect.py storage`, `... read DIR_PNG DIR_VIDEO`). Training reads
+# whole episodes, where video is 2.5-3.3x faster, so video is the default; `--storage png`
+# suits policies that sample single frames (4-7x faster there).
 DEFAULT_STORAGE = "video"
 STREAMING_ENCODING = False
 
