@@ -15,6 +15,15 @@
         Times `lerobot-hdpl collect` for the full protocol (AIREC: 48 x 151 frames; goal
         under 90 s on the 2-core development machine). Reports the load average, since the
         development machine is shared.
+
+Measured on the 2-core development machine (shared with other jobs; load average in brackets):
+    generate airec, video: 48 episodes, 7248 frames, 60.2 s wall, 68.9 CPU-s   [load 3.2 -> 2.9]
+                           the same run on a busier machine: 135 s wall, 74.9 CPU-s [6.9 -> 8.8]
+    generate tomm,  video: 24 episodes, 4320 frames, 40.3 s wall, 37.6 CPU-s   [2.8 -> 4.0]
+    read, AIREC protocol (48 x 151): whole-episode window PNG 293 ms, video 119 ms;
+                                     random frames PNG 1022/s, video 170/s
+    storage, synthetic 24 x 180: window PNG 464 ms, video 139 ms; random PNG 848/s, video 194/s;
+                                 write PNG 16.5 s, video 27.8 s
 """
 
 from __future__ import annotations

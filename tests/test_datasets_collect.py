@@ -170,9 +170,12 @@ def test_existing_other_dataset_is_refused(tmp_path, capsys):
 
 
 def test_resume_with_other_arguments_is_refused(tomm_two, capsys):
+    from lerobot_hdpl.robots import sim_registry
+
     assert collect.run(_args("--robot", "tomm", "--root", str(tomm_two), "--seed", "3")) == 2
     assert "seed: folder has 0, this command asks for 3" in capsys.readouterr().err
     assert collect.run(_args("--robot", "airec", "--root", str(tomm_two), "--episodes", "1")) == 2
+    assert not sim_registry.connected()  # the refused runs closed their sims
 
 
 @pytest.mark.parametrize("repo_id", ["no_slash", "a/b/c", "me/bad--name", "me/", "me/with space"])

@@ -356,14 +356,18 @@ def collect(args) -> int:
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()
-    env = robot.unwrapped
-    if env.n_conditions != protocol.n_conditions or env.episode_steps != protocol.frames:
-        raise CollectError(f"the {args.robot} sim has {env.n_conditions} taught conditions and "
-                           f"{env.episode_steps}-step episodes; the protocol needs "
-                           f"{protocol.n_conditions} and {protocol.frames}")
-    objects = _object_names(robot)
-
-    dataset, record = _open_dataset(args, protocol, repo_id, root, robot, objects, use_videos)
+    try:
+        env = robot.unwrapped
+        if env.n_conditions != protocol.n_conditions or env.episode_steps != protocol.frames:
+            raise CollectError(f"the {args.robot} sim has {env.n_conditions} taught conditions and "
+                               f"{env.episode_steps}-step episodes; the protocol needs "
+                               f"{protocol.n_conditions} and {protocol.frames}")
+        objects = _object_names(robot)
+        dataset, record = _open_dataset(args, protocol, repo_id, root, robot, objects, use_videos)
+    except BaseException:
+        teleop.disconnect()
+        robot.disconnect()
+        raise
     sidecar = root / "meta" / PROTOCOL_FILE
     done = dataset.meta.total_episodes
     plan = _episode_plan(protocol, args.seed, n_episodes)
