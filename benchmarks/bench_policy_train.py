@@ -3,10 +3,13 @@
     .venv/bin/python benchmarks/bench_policy_train.py            # 24 episodes x 180 steps, 1 thread
     .venv/bin/python benchmarks/bench_policy_train.py --episodes 4 --steps 60 --threads 2
 
-Variants, each in its own child process so that its peak RSS is its own:
+Speed: the variants train on the same 24-episode batch (`--speed-steps` long) in one process, interleaved
+round by round so that they share whatever load the machine has. Memory: one step of each variant on the
+full batch in its own child process, so that its peak RSS is its own. Variants:
 - `batched-bf16` / `batched-fp32`: the policy's training forward (`policy.forward`): encoders and
   decoders on all B x T frames at once in cache-sized chunks with activation checkpointing, LSTM input
   projections precomputed, only the recurrence sequential; convs in bf16 autocast or fp32.
+- `batched-bf16-no-checkpointing` (speed only): what the recomputation costs.
 - `per-step-fp32`: the same model trained the way the reference SARNN trains: for each time step the
   whole model (both encoders, LSTMs, heads, decoder) on that step's batch, fp32, NCHW, all activations
   kept for one backward at the end. It cannot hold 24 x 180 frames in 24 GB, so it runs on the same 24
@@ -80,51 +83,76 @@ def per_step_reference_loss(policy, batch) -> torch.Tensor:
     return loss
 
 
-def child(args) -> dict:
+def _train_step(policy, opt, batch, per_step: bool) -> float:
+    start = time.perf_counter()
+    loss = per_step_reference_loss(policy, batch) if per_step else policy.forward(batch)[0]
+    loss.backward()
+    opt.step()
+    opt.zero_grad()
+    return time.perf_counter() - start
+
+
+def _make(variant: str, t: int):
+    policy = make_policy(
+        "hierarchical_sarnn",
+        sequence_length=max(t, 2),
+        train_bf16=variant.startswith("batched-bf16"),
+        activation_checkpointing=not variant.endswith("-no-checkpointing"),
+    )
+    policy.train()
+    return policy, torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-7)
+
+
+def _warm(policy, opt, per_step: bool) -> None:
+    """Let oneDNN build its kernels on a small batch (not timed)."""
+    warm = sequence_batch(b=2, t=4)
+    for _ in range(2):
+        _train_step(policy, opt, warm, per_step)
+
+
+def child_memory(args) -> dict:
+    """One training step of one variant on the full batch: peak RSS (and its time, for reference)."""
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     variant = args.child
-    t = args.ref_steps if variant == "per-step-fp32" else args.steps
-    policy = make_policy(
-        "hierarchical_sarnn", sequence_length=max(t, 2), train_bf16=(variant == "batched-bf16")
-    )
-    policy.train()
-    opt = torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-7)
+    per_step = variant == "per-step-fp32"
+    t = args.ref_steps if per_step else args.steps
+    policy, opt = _make(variant, t)
     batch = sequence_batch(b=args.episodes, t=t)
-    # Warm up oneDNN's kernels on a small batch (not timed, not in the peak figure's way).
-    warm = sequence_batch(b=2, t=4)
-    for _ in range(2):
-        loss = (
-            per_step_reference_loss(policy, warm) if variant == "per-step-fp32" else policy.forward(warm)[0]
-        )
-        loss.backward()
-        opt.zero_grad()
+    _warm(policy, opt, per_step)
     rss_before = _peak_rss_mb()
-    times = []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        if variant == "per-step-fp32":
-            loss = per_step_reference_loss(policy, batch)
-        else:
-            loss, _ = policy.forward(batch)
-        loss.backward()
-        opt.step()
-        opt.zero_grad()
-        times.append(time.perf_counter() - start)
-    frames = args.episodes * t
-    best = min(times)
+    seconds = _train_step(policy, opt, batch, per_step)
     return {
         "variant": variant,
         "episodes": args.episodes,
         "steps": t,
-        "frames_per_batch": frames,
-        "images_per_batch": 2 * frames,
-        "threads": args.threads,
-        "seconds_per_batch": times,
-        "frames_per_s": frames / best,
+        "frames_per_batch": args.episodes * t,
+        "seconds": seconds,
+        "frames_per_s_single_run": args.episodes * t / seconds,
         "peak_rss_mb": _peak_rss_mb(),
-        "peak_rss_mb_before_timed": rss_before,
-        "loss": float(loss),
+        "peak_rss_mb_before_step": rss_before,
+    }
+
+
+def child_speed(args) -> dict:
+    """All variants on the same batch, interleaved round by round so that they share the machine's load."""
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(0)
+    variants = args.variants.split(",")
+    t = args.speed_steps
+    batch = sequence_batch(b=args.episodes, t=t)
+    models = {}
+    for v in variants:
+        models[v] = _make(v, t)
+        _warm(*models[v], v == "per-step-fp32")
+    times = {v: [] for v in variants}
+    for _ in range(args.rounds):
+        for v in variants:
+            times[v].append(_train_step(*models[v], batch, v == "per-step-fp32"))
+    frames = args.episodes * t
+    return {
+        v: {"seconds_per_batch": ts, "frames_per_s": frames / min(ts), "episodes": args.episodes, "steps": t}
+        for v, ts in times.items()
     }
 
 
@@ -152,66 +180,87 @@ def bf16_accuracy(threads: int) -> dict:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--episodes", type=int, default=24)
-    p.add_argument("--steps", type=int, default=180)
-    p.add_argument("--ref-steps", type=int, default=12, help="time steps of the per-step reference run")
+    p.add_argument("--steps", type=int, default=180, help="episode length of the memory runs")
+    p.add_argument("--speed-steps", type=int, default=16, help="time steps of the interleaved speed runs")
+    p.add_argument(
+        "--ref-steps", type=int, default=12, help="time steps of the per-step reference memory run"
+    )
+    p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--repeats", type=int, default=1)
-    p.add_argument("--variants", default="batched-bf16,batched-fp32,per-step-fp32")
+    p.add_argument(
+        "--variants", default="batched-bf16,batched-fp32,per-step-fp32,batched-bf16-no-checkpointing"
+    )
     p.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_policy_train.json"))
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = p.parse_args()
+    if args.child == "speed":
+        print(json.dumps(child_speed(args)))
+        return
     if args.child:
-        print(json.dumps(child(args)))
+        print(json.dumps(child_memory(args)))
         return
 
-    results = []
-    for variant in args.variants.split(","):
-        cmd = [sys.executable, __file__, "--child", variant] + [
-            f"--{k.replace('_', '-')}={getattr(args, k)}"
-            for k in ("episodes", "steps", "ref_steps", "threads", "repeats")
+    def run_child(name: str) -> dict:
+        keys = ("episodes", "steps", "speed_steps", "ref_steps", "rounds", "threads", "variants")
+        cmd = [sys.executable, __file__, "--child", name] + [
+            f"--{k.replace('_', '-')}={getattr(args, k)}" for k in keys
         ]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
-        r = json.loads(out)
-        if variant == "per-step-fp32":
-            growth = (r["peak_rss_mb"] - r["peak_rss_mb_before_timed"]) / r["frames_per_batch"]
-            r["extrapolated_peak_rss_mb_at_full_length"] = (
-                r["peak_rss_mb_before_timed"] + growth * args.episodes * args.steps
-            )
-        results.append(r)
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+        return json.loads(out.strip().splitlines()[-1])
+
+    print(
+        f"speed: {args.episodes} episodes x {args.speed_steps} steps, {args.rounds} interleaved rounds, "
+        f"{args.threads} thread(s), load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs",
+        flush=True,
+    )
+    speed = run_child("speed")
+    for v, r in speed.items():
         print(
-            f"{variant:14s} {r['episodes']}x{r['steps']} frames  {r['frames_per_s']:8.1f} frames/s  "
-            f"peak RSS {r['peak_rss_mb']:8.0f} MB"
-            + (
-                f"  (at {args.episodes}x{args.steps}: ~{r['extrapolated_peak_rss_mb_at_full_length']:.0f} MB extrapolated)"
-                if "extrapolated_peak_rss_mb_at_full_length" in r
-                else ""
-            ),
-            flush=True,
+            f"  {v:14s} {r['frames_per_s']:8.1f} frames/s   (seconds per batch {['%.1f' % x for x in r['seconds_per_batch']]})"
         )
-    by = {r["variant"]: r for r in results}
     summary = {}
-    if "per-step-fp32" in by:
+    if "per-step-fp32" in speed:
         for v in ("batched-bf16", "batched-fp32"):
-            if v in by:
+            if v in speed:
                 summary[f"speedup_{v}_vs_per_step_fp32"] = (
-                    by[v]["frames_per_s"] / by["per-step-fp32"]["frames_per_s"]
+                    speed[v]["frames_per_s"] / speed["per-step-fp32"]["frames_per_s"]
                 )
-                print(f"speed-up {v} vs per-step fp32: {summary[f'speedup_{v}_vs_per_step_fp32']:.1f}x")
-    if "batched-bf16" in by and "batched-fp32" in by:
-        summary["speedup_bf16_vs_fp32"] = (
-            by["batched-bf16"]["frames_per_s"] / by["batched-fp32"]["frames_per_s"]
+                print(f"  speed-up {v} vs per-step fp32: {summary[f'speedup_{v}_vs_per_step_fp32']:.2f}x")
+
+    print(
+        f"memory: one training step on {args.episodes} x {args.steps} (per-step reference: x {args.ref_steps})",
+        flush=True,
+    )
+    memory = {}
+    for v in args.variants.split(","):
+        if v.endswith("-no-checkpointing"):
+            continue  # speed only: without checkpointing the full batch does not fit
+        r = run_child(v)
+        if v == "per-step-fp32":
+            growth = (r["peak_rss_mb"] - r["peak_rss_mb_before_step"]) / r["frames_per_batch"]
+            r["extrapolated_peak_rss_mb_at_full_length"] = (
+                r["peak_rss_mb_before_step"] + growth * args.episodes * args.steps
+            )
+        memory[v] = r
+        extra = r.get("extrapolated_peak_rss_mb_at_full_length")
+        print(
+            f"  {v:14s} {r['episodes']}x{r['steps']}: peak RSS {r['peak_rss_mb']:7.0f} MB, step {r['seconds']:.0f} s"
+            + (f"  (~{extra:.0f} MB at {args.episodes}x{args.steps}, extrapolated)" if extra else ""),
+            flush=True,
         )
     acc = bf16_accuracy(args.threads)
     print(
-        f"bf16 vs fp32: gradient cosine {acc['grad_cosine_bf16_vs_fp32']:.5f}, relative loss difference "
+        f"bf16 (image codec) vs fp32: gradient cosine {acc['grad_cosine_bf16_vs_fp32']:.6f}; relative loss difference "
         + ", ".join(
-            f"{k} {v:.2e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"
+            f"{k} {v:.1e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"
         )
     )
     payload = {
         "load_average_1_5_15_min": os.getloadavg(),
         "cpu_count": os.cpu_count(),
-        "results": results,
+        "threads": args.threads,
+        "speed": speed,
+        "memory": memory,
         "summary": summary,
         "bf16_accuracy": acc,
         "torch": torch.__version__,
