@@ -211,3 +211,34 @@ def test_tomm_with_a_fake_bridge_observes_clamps_and_force_stops():
             robot.send_action({n: 0.5 for n in names.TOMM_ACTION_NAMES})
     finally:
         robot.disconnect()
+
+
+def test_airec_with_a_fake_bridge_reads_fingertips_and_clamps_joints():
+    from types import SimpleNamespace as NS
+
+    image = NS(height=32, width=64, step=64 * 3, encoding="bgr8", data=np.zeros(32 * 64 * 3, np.uint8).tobytes())
+    latest = {
+        "left_joints": NS(position=[0.1] * 7), "right_joints": NS(position=[-0.1] * 7),
+        "left_fingertips": NS(data=[0.5] * 8), "right_fingertips": NS(data=[0.2] * 8),
+        "head_camera": image,
+    }
+    bridge = FakeBridge(latest)
+    bridge.message_classes = {"left_command": lambda: NS(data=[]), "right_command": lambda: NS(data=[])}
+    robot = make_robot_from_config(AirecConfig(id="fake", joint_max=[1.0] * 6, force_limit_n=3.0))
+    robot._make_bridge = lambda: bridge
+    robot.connect()
+    try:
+        obs = robot.get_observation()
+        assert obs["left_joint_6"] == pytest.approx(0.1) and obs["right_middle_force_4"] == pytest.approx(0.2)
+        assert obs["right"].shape == (64, 64, 3)
+        sent = robot.send_action({n: 2.0 for n in names.AIREC_ACTION_NAMES})
+        assert all(v == pytest.approx(1.0) for v in sent.values())  # clamped to joint_max
+        robot.controller.tick()
+        role, msg = bridge.published[-1]
+        assert role == "right_command" and len(msg.data) == 6
+        latest["right_fingertips"].data = [0.2] * 7 + [3.5]  # one taxel over the limit
+        robot.controller.tick()
+        with pytest.raises(ForceLimitExceeded, match="right hand force 3.5 N"):
+            robot.send_action({n: 0.0 for n in names.AIREC_ACTION_NAMES})
+    finally:
+        robot.disconnect()
