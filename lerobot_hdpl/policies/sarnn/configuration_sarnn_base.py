@@ -59,9 +59,9 @@ class SarnnConfigBase(PreTrainedConfig):
         conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
         activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
         train_bf16: In training, run the image encoder and decoder under bf16 autocast on CPU (AMX); the position encoder, softmax, LSTMs and losses stay fp32.
-        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU: about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
 
     Inference:
+        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU: about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
         record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
 
@@ -99,6 +99,8 @@ class SarnnConfigBase(PreTrainedConfig):
     state_loss_weight: float = 1.0
     action_loss_weight: float = 1.0
     point_loss_weight: float = 0.1
+    # The reference ramps the point loss in along an S-curve over epochs; a linear ramp over optimizer
+    # steps is simpler to resume and to reason about with LeRobot's step-based training loop.
     point_loss_ramp_steps: int = 1000
     input_noise_std: float = 0.1
 
