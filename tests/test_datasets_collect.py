@@ -254,3 +254,41 @@ def test_replaying_a_collected_episode_reproduces_its_states(tomm_two):
         assert robot.last_info["outcome"] == "success"
     finally:
         robot.disconnect()
+
+
+def test_a_failed_demonstration_is_retried_with_the_next_seed(tmp_path, monkeypatch):
+    original = collect._record_episode
+    attempts = []
+
+    def first_attempt_fails(dataset, robot, teleop, plan, protocol, objects, seed):
+        result = original(dataset, robot, teleop, plan, protocol, objects, seed)
+        attempts.append(seed)
+        if len(attempts) == 1:
+            result["outcome"] = "fail"
+        return result
+
+    monkeypatch.setattr(collect, "_record_episode", first_attempt_fails)
+    root = tmp_path / "retry"
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png",
+                             "--seed", "7")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert attempts == [7, 7 + collect.RETRY_SEED_STRIDE]
+    assert record["episodes"][0]["seed"] == 7 + collect.RETRY_SEED_STRIDE and record["episodes"][0]["retries"] == 1
+    ds = LeRobotDataset(REPO, root=root)
+    assert ds.num_episodes == 1 and ds.num_frames == 180  # the failed attempt left nothing behind
+
+
+def test_expert_holds_after_an_early_end():
+    from lerobot.robots.utils import make_robot_from_config
+
+    from lerobot_hdpl.robots import TommSimConfig
+
+    robot = make_robot_from_config(TommSimConfig(id="early_end", auto_reset=False))
+    robot.connect()
+    try:
+        robot.send_action(robot.expert_action())
+        robot.episode_done = True  # as after a force error
+        held = robot.expert_action()
+        assert held == pytest.approx(dict(zip(names.TOMM_ACTION_NAMES, robot.last_command.tolist())))
+    finally:
+        robot.disconnect()

@@ -108,6 +108,7 @@ class SimBimanualRobot(Robot):
         self.episodes_started += 1
         self.episode_steps = 0
         self.episode_done = False
+        self.last_command = None
         self.last_obs, self.last_info = obs, dict(info)
         return obs
 
@@ -125,6 +126,7 @@ class SimBimanualRobot(Robot):
     @check_if_not_connected
     def send_action(self, action: dict) -> dict:
         command = names.action_to_array(action, self.action_names, self.feature_suffix)
+        self.last_command = command
         obs, _reward, terminated, truncated, info = self.env.step(command)
         self.episode_steps += 1
         self.last_obs, self.last_info = obs, dict(info)
@@ -138,9 +140,10 @@ class SimBimanualRobot(Robot):
 
     def expert_action(self) -> dict:
         """The scripted demonstrator's next command for the current episode, named."""
-        if self.episode_done:
-            raise RuntimeError("the episode has ended; call reset_episode() (or set auto_reset=True)")
-        q = np.asarray(self.unwrapped.expert_action(), dtype=np.float32)
+        if self.episode_done and self.last_command is not None:
+            q = self.last_command  # the episode ended early: hold (the env ignores it anyway)
+        else:
+            q = np.asarray(self.unwrapped.expert_action(), dtype=np.float32)
         return {n: float(v) for n, v in zip(self.action_keys, q, strict=True)}
 
     @check_if_not_connected
