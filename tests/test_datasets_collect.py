@@ -292,3 +292,15 @@ def test_expert_holds_after_an_early_end():
         assert held == pytest.approx(dict(zip(names.TOMM_ACTION_NAMES, robot.last_command.tolist())))
     finally:
         robot.disconnect()
+
+
+def test_stock_lerobot_dataset_viz_reads_a_collect_dataset(tomm_two, tmp_path):
+    pytest.importorskip("rerun")  # LeRobot's `viz` extra (rerun-sdk)
+    out = tmp_path / "viz"
+    proc = subprocess.run([str(Path(sys.executable).parent / "lerobot-dataset-viz"), "--repo-id", REPO,
+                           "--root", str(tomm_two), "--episode-index", "1", "--save", "1", "--output-dir", str(out),
+                           "--num-workers", "0"], capture_output=True, text=True, timeout=240,
+                          env={**os.environ, "HF_HUB_OFFLINE": "1"})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (rrd,) = out.glob("*.rrd")
+    assert rrd.stat().st_size > 10_000
