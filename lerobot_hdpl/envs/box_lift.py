@@ -134,6 +134,11 @@ class BoxLiftEnv(gym.Env):
     def n_conditions(self) -> int:
         return len(self._conditions)
 
+    @property
+    def task_conditions(self) -> tuple[BoxCondition, ...]:
+        """This env's conditions (its task's, with the box overrides applied), in seed-cycling order."""
+        return self._conditions
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = options or {}
