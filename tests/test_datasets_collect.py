@@ -304,3 +304,12 @@ def test_stock_lerobot_dataset_viz_reads_a_collect_dataset(tomm_two, tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     (rrd,) = out.glob("*.rrd")
     assert rrd.stat().st_size > 10_000
+
+
+def test_extending_a_finished_run_is_checkpointed_again(tmp_path):
+    root = tmp_path / "extend"
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert "checkpoint" not in record and not (root / collect.CHECKPOINT_DIR).exists()
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "2", "--storage", "png")) == 0
+    _check_protocol_dataset(root, "tomm", 2, REPO)

@@ -373,6 +373,7 @@ def collect(args) -> int:
     plan = _episode_plan(protocol, args.seed, n_episodes)
     if done:
         logger.info("resuming %s after %d finished episodes", root, done)
+        _checkpoint(root, record)  # the folder is finalized now: a safe point to return to
     previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupted)
     bar = tqdm(total=n_episodes, initial=min(done, n_episodes), desc=f"collect {args.robot}", unit="ep",
                disable=args.no_progress, file=sys.stderr)
@@ -421,7 +422,10 @@ def collect(args) -> int:
         return 130
     elapsed = time.perf_counter() - start
     if kept == protocol.n_episodes or kept == n_episodes:
-        shutil.rmtree(root / CHECKPOINT_DIR, ignore_errors=True)  # complete: nothing to recover to
+        # complete: nothing to recover to (a later run that extends it checkpoints first)
+        record.pop("checkpoint", None)
+        _write_json_atomic(sidecar, record)
+        shutil.rmtree(root / CHECKPOINT_DIR, ignore_errors=True)
     final = LeRobotDataset(repo_id, root=root)
     write_card(final, protocol.family)
     outcomes = {}
