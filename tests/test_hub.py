@@ -173,3 +173,15 @@ def test_offline_policy_checkpoint_from_a_prepared_hub_cache(tomm_dataset, tmp_p
     assert proc.returncode == 0, proc.stderr[-3000:]
     n_params = sum(p.numel() for p in policy.parameters())
     assert f"POLICY hierarchical_sarnn {n_params}" in proc.stdout
+
+
+def test_collect_push_flag_pushes_the_finished_dataset(tmp_path, monkeypatch):
+    pushed = []
+    monkeypatch.setattr(hub, "push_dataset", lambda ds, family, private=None: pushed.append((ds.repo_id, family,
+                                                                                              ds.num_episodes, private)))
+    parser = argparse.ArgumentParser()
+    collect.add_arguments(parser)
+    args = parser.parse_args(["--robot", "tomm", "--root", str(tmp_path / "p"), "--repo-id", "me/pushed",
+                              "--episodes", "1", "--storage", "png", "--push", "--private", "--no-progress"])
+    assert collect.run(args) == 0
+    assert pushed == [("me/pushed", "tomm", 1, True)]
