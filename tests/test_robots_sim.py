@@ -194,3 +194,11 @@ def test_stock_lerobot_rollout_runs_a_policy_on_the_sim(tmp_path):
                  "--duration=1.5", "--fps=10", "--task=Lift the box", "--play_sounds=false", "--device=cpu"],
                 tmp_path)
     assert "TommSim connected" in proc.stdout + proc.stderr
+
+
+def test_send_action_returns_the_clamped_command(tomm_robot):
+    far = {n: 10.0 for n in names.TOMM_ACTION_NAMES}
+    sent = tomm_robot.send_action(far)
+    high = tomm_robot.env.action_space.high
+    assert list(sent.values()) == pytest.approx(high.tolist())
+    assert tomm_robot.last_info["action_clamped"] is True

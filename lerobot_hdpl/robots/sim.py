@@ -136,7 +136,9 @@ class SimBimanualRobot(Robot):
             logger.info("%s episode ended after %d steps: %s", self, self.episode_steps, info.get("outcome"))
             if self.config.auto_reset:  # the next observation is the next episode's first
                 self.reset_episode()
-        return {n: float(v) for n, v in zip(self.action_keys, command, strict=True)}
+        space = self.env.action_space  # the env clamps commands to its limits: return what it applied
+        sent = np.clip(command, space.low, space.high)
+        return {n: float(v) for n, v in zip(self.action_keys, sent, strict=True)}
 
     def expert_action(self) -> dict:
         """The scripted demonstrator's next command for the current episode, named."""
