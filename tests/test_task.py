@@ -209,3 +209,18 @@ def test_box_friction_governs_the_grasp():
     # Never lifted; then the hands come down on the box's top edges, which stops the controller.
     assert info["outcome"] in ("fail", "force_error") and not info["lifted"] and not info["is_success"]
     env.close()
+
+
+def test_expert_handles_free_box_parameters():
+    """Box kwargs outside the named conditions (size, mass, place, a small yaw): the expert adapts."""
+    rng = np.random.default_rng(1)
+    for seed in range(6):
+        kwargs = dict(
+            box_width=rng.uniform(0.2, 0.36), box_depth=rng.uniform(0.15, 0.25), box_height=rng.uniform(0.12, 0.2),
+            box_mass=rng.uniform(0.2, 0.6), box_position=(rng.uniform(0.5, 0.62), rng.uniform(-0.08, 0.08)),
+            box_yaw_deg=rng.uniform(-10, 10),
+        )
+        env = TommBoxLiftEnv(task="box_26cm", **kwargs)
+        ep = run_expert_episode(env, seed)
+        env.close()
+        assert ep.outcome == "success", (kwargs, ep.info["end_reason"])
