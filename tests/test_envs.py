@@ -285,3 +285,24 @@ def _run_blow_up(monkeypatch):
     assert np.all(np.isfinite(obs["agent_pos"]))
     assert np.all(np.isfinite(e.data.qpos)) and np.all(np.isfinite(e.data.qvel))
     e.close()
+
+
+def test_seed_reproduces_after_other_episodes():
+    """An env that has run other conditions (other box sizes) replays a seed exactly like a fresh one."""
+    used = TommBoxLiftEnv(task="taught")
+    used.reset(seed=1)  # the 32 cm box
+    for _ in range(40):
+        used.step(used.expert_action())
+    fresh = TommBoxLiftEnv(task="taught")
+    traces = []
+    for e in (used, fresh):
+        obs, _ = e.reset(seed=4)  # a 26 cm box
+        trace = [obs["agent_pos"].copy()]
+        for _ in range(60):
+            obs, *_ = e.step(e.expert_action())
+            trace += [obs["agent_pos"].copy(), obs["pixels"]["left"].copy()]
+        traces.append(trace)
+    for a, b in zip(*traces, strict=True):
+        assert np.array_equal(a, b)
+    used.close()
+    fresh.close()
