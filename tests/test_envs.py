@@ -120,10 +120,10 @@ def test_condition_geometry(task):
         # Wider than one hand can span: the palm pad is 9 cm long, 9 cm tall.
         assert c.width_m > 0.2
         # Let physics run: the box stays put on the table.
+        hold = e._command.astype(np.float32)  # keep the hands at home
         for _ in range(3):
-            e.step(e.expert_action() * 0 + np.concatenate(e.robot.ik.forward(e.robot._q)).astype(np.float32))
+            e.step(hold)
         assert np.linalg.norm(e.box_pos - pos) < 2e-3
-    assert len(set(e.condition.position for _ in [0])) == 1
     assert widths == [float(task[4:6]) / 100] * 3
     e.close()
 
