@@ -166,21 +166,33 @@ class SarnnCore(nn.Module):
         out[..., self.right_state_idx] = right
         return out
 
+    @staticmethod
+    def _run_conv_stack(stack: nn.Sequential, images: Tensor) -> Tensor:
+        """A conv stack in channels-last layout (oneDNN's fast path on CPU). For a few images (inference)
+        the 3-channel first convolution is faster on NCHW, so the layout switches after it."""
+        if images.shape[0] < 8:
+            x = stack[0](images.contiguous()).contiguous(memory_format=torch.channels_last)
+            layers = list(stack)[1:]
+        else:
+            x, layers = images.contiguous(memory_format=torch.channels_last), list(stack)
+        for layer in layers:
+            x = layer(x)
+        return x
+
     def _encode_points(self, side: str, images: Tensor) -> Tensor:
         """Points (N, k, 2) of images (N, 3, H, W), conv part in bf16 when configured."""
         vision = self.vision[side]
-        images = images.contiguous(memory_format=torch.channels_last)
         with self._conv_autocast(images.device, "points"):
-            feats = vision.position_encoder(images)
+            feats = self._run_conv_stack(vision.position_encoder, images)
         points, _ = vision.spatial_softmax(feats)
         return points
 
     def _predict_images(self, side: str, images: Tensor, points: Tensor) -> Tensor:
         """Next images (N, 3, H, W) decoded from `images` gated by the heatmaps of `points`."""
         vision = self.vision[side]
-        images = images.contiguous(memory_format=torch.channels_last)
         with self._conv_autocast(images.device, "codec"):
-            pred = vision.decode(vision.encode_features(images), points)
+            feats = self._run_conv_stack(vision.image_encoder, images)
+            pred = vision.decode(feats, points)
         return pred.float()
 
     def _image_sse(self, side: str, images: Tensor, points: Tensor, targets: Tensor) -> Tensor:
