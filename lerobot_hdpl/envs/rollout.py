@@ -44,3 +44,33 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
 def expert_outcomes(env: gym.Env, seeds: range | list[int]) -> Counter:
     """Outcome counts of the expert over `seeds` (each seed picks condition seed % n)."""
     return Counter(run_expert_episode(env, s).outcome for s in seeds)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m lerobot_hdpl.envs.rollout --robot tomm --task box_22cm --seeds 20`: expert outcomes."""
+    import argparse
+
+    from lerobot_hdpl.envs.registry import ENVS, conditions
+
+    parser = argparse.ArgumentParser(description="Outcome counts of the scripted expert per condition set.")
+    parser.add_argument("--robot", default="tomm", choices=sorted(ENVS))
+    parser.add_argument("--task", action="append", help="task name(s); default: every task of the robot but `taught`")
+    parser.add_argument("--seeds", type=int, default=20, help="episodes per task (seeds 0..N-1 cycle its conditions)")
+    args = parser.parse_args(argv)
+    cls = ENVS[args.robot]
+    tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
+    for task in tasks:
+        env = cls(task=task)
+        counts = expert_outcomes(env, range(args.seeds))
+        env.close()
+        n = sum(counts.values())
+        names = ", ".join(f"{o} {counts.get(o, 0)}" for o in cls.robot_cls.outcome_names)
+        print(f"{args.robot} {task:12s} ({len(conditions(args.robot, task))} conditions, {n} seeds): {names}; "
+              f"success {100.0 * counts.get('success', 0) / n:.0f}%")
+    return 0
+
+
+if __name__ == "__main__":
+    import lerobot_hdpl  # noqa: F401  (headless GL choice before mujoco renders)
+
+    raise SystemExit(main())
