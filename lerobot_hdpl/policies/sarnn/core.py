@@ -99,6 +99,16 @@ class SarnnCore(nn.Module):
         split = config.side_split()
         for name, idx in split.items():
             self.register_buffer(f"{name}_idx", torch.tensor(idx, dtype=torch.long), persistent=False)
+        # The default split (first half left, second half right) needs no gather: slice and concatenate.
+        self._halves = {
+            what: split[f"left_{what}"] == list(range(len(split[f"left_{what}"])))
+            and split[f"right_{what}"]
+            == list(
+                range(len(split[f"left_{what}"]), len(split[f"left_{what}"]) + len(split[f"right_{what}"]))
+            )
+            for what in ("state", "action")
+        }
+        self._n_left = {what: len(split[f"left_{what}"]) for what in ("state", "action")}
         _, height, width = config.image_shape
         self.k = config.k_points
         self.vision = nn.ModuleDict(
@@ -152,15 +162,24 @@ class SarnnCore(nn.Module):
         return torch.autocast(device.type, enabled=False)
 
     def _split_state(self, state: Tensor) -> dict[str, Tensor]:
+        if self._halves["state"] and state.shape[-1] == self._n_left["state"] + len(self.right_state_idx):
+            left, right = state.split(
+                [self._n_left["state"], state.shape[-1] - self._n_left["state"]], dim=-1
+            )
+            return {"left": left, "right": right}
         return {side: state.index_select(-1, getattr(self, f"{side}_state_idx")) for side in SIDES}
 
     def _merge_action(self, left: Tensor, right: Tensor) -> Tensor:
+        if self._halves["action"]:
+            return torch.cat([left, right], dim=-1)
         out = left.new_empty(*left.shape[:-1], left.shape[-1] + right.shape[-1])
         out[..., self.left_action_idx] = left
         out[..., self.right_action_idx] = right
         return out
 
     def _merge_state(self, left: Tensor, right: Tensor, state_dim: int) -> Tensor:
+        if self._halves["state"] and left.shape[-1] + right.shape[-1] == state_dim:
+            return torch.cat([left, right], dim=-1)
         out = left.new_zeros(*left.shape[:-1], state_dim)
         out[..., self.left_state_idx] = left
         out[..., self.right_state_idx] = right
@@ -340,7 +359,8 @@ class SarnnCore(nn.Module):
         proj = self.project_inputs(x["left"], x["right"])
         h_l, h_r, new_state, extra = self.recurrent_step(proj, rec_state)
         (sl, al, pl), (sr, ar, pr) = self.heads["left"](h_l), self.heads["right"](h_r)
-        action = from_unit_range(self._merge_action(al, ar))
+        action01 = self._merge_action(al, ar)
+        action = from_unit_range(action01)
         trace = dict(new_state)
         trace.update(extra)
         trace.update(
@@ -350,7 +370,7 @@ class SarnnCore(nn.Module):
                 "left_points_pred": pl,
                 "right_points_pred": pr,
                 "state_pred": self._merge_state(sl, sr, state.shape[-1]),
-                "action_pred": self._merge_action(al, ar),
+                "action_pred": action01,
             }
         )
         if predict_images:
