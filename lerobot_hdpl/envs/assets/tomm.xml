@@ -50,9 +50,12 @@
 
   <worldbody>
     <body name="torso" pos="0 0 0" childclass="tomm">
-      <geom class="visual_dark" type="box" size="0.14 0.16 0.45" pos="-0.12 0 0.45" name="torso_visual"/>
+      <geom class="visual_dark" type="box" size="0.14 0.16 0.5" pos="-0.12 0 0.5" name="torso_visual"/>
       <geom class="visual_arm" type="box" size="0.08 0.28 0.04" pos="-0.02 0 0.91" name="shoulder_bar_visual"/>
-      <geom class="visual_dark" type="box" size="0.07 0.08 0.09" pos="-0.06 0 1.34" name="head_visual"/>
+      <geom class="visual_arm" type="cylinder" size="0.04 0.21" pos="-0.12 0 1.21" name="neck_visual"/>
+      <geom class="visual_dark" type="box" size="0.08 0.09 0.1" pos="-0.13 0 1.52" name="head_visual"/>
+      <!-- RealSense-like camera on top of the head, looking down at the table -->
+      <geom class="visual_dark" type="box" size="0.025 0.06 0.03" pos="-0.08 0 1.65" name="camera_visual"/>
       <camera name="head_camera" pos="-0.05 0 1.70" xyaxes="0 -1 0 0.90 0 0.63" fovy="40"/>
 
     <!-- left arm: UR5 kinematics (DH: d1 0.089159, a2 0.425, a3 0.39225, d4 0.10915, d5 0.09465, d6 0.0823) -->
