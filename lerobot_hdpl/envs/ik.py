@@ -94,7 +94,8 @@ class DampedLeastSquaresIK:
             steps = []
             for k, chain in enumerate(self.chains):
                 err[:3] = positions[k] - d.site_xpos[chain.site_id]
-                err[3:] = IK_ORIENTATION_WEIGHT * _orientation_error(rotations[k], d.site_xmat[chain.site_id].reshape(3, 3))
+                current = d.site_xmat[chain.site_id].reshape(3, 3)
+                err[3:] = IK_ORIENTATION_WEIGHT * _orientation_error(rotations[k], current)
                 worst = max(worst, float(np.abs(err).max()))
                 mujoco.mj_jacSite(m, d, jacp, jacr, chain.site_id)
                 jac = self._jacs[k]
@@ -106,7 +107,8 @@ class DampedLeastSquaresIK:
             if worst < tolerance:
                 break
             for k, chain in enumerate(self.chains):
-                qs[k] = np.minimum(np.maximum(qs[k] + np.clip(steps[k], -IK_MAX_STEP_RAD, IK_MAX_STEP_RAD), chain.lower), chain.upper)
+                step = np.clip(steps[k], -IK_MAX_STEP_RAD, IK_MAX_STEP_RAD)
+                qs[k] = np.minimum(np.maximum(qs[k] + step, chain.lower), chain.upper)
         return qs
 
     def forward(self, qs: list[np.ndarray]) -> list[np.ndarray]:

@@ -108,7 +108,8 @@ class EpisodeMonitor:
         elif horizontal > PUT_BACK_TOLERANCE_M or height > PUT_BACK_HEIGHT_TOLERANCE_M or tilt > PUT_BACK_TILT_DEG:
             self._end(
                 "fail",
-                f"not put back near the start (off by {horizontal * 100:.1f} cm, height {height * 100:.1f} cm, tilt {tilt:.0f} deg)",
+                f"not put back near the start (off by {horizontal * 100:.1f} cm, height {height * 100:.1f} cm, "
+                f"tilt {tilt:.0f} deg)",
             )
         else:
             self._end("success", "lifted and put back")

@@ -126,7 +126,9 @@ class TommRobot(SimRobot):
         pad = model.geom("left_palm_pad").size
         expected = (TABLE_TOP_Z, PAD_HALF_THICKNESS_M, PALM_HALF_HEIGHT_M)
         if not np.allclose((table_top, pad[2], pad[1]), expected, atol=1e-9):
-            raise ValueError("tomm.py constants (TABLE_TOP_Z, PAD_HALF_THICKNESS_M, PALM_HALF_HEIGHT_M) disagree with the MJCF")
+            raise ValueError(
+                "tomm.py constants (TABLE_TOP_Z, PAD_HALF_THICKNESS_M, PALM_HALF_HEIGHT_M) disagree with the MJCF"
+            )
         self.chains = [
             IKChain.from_names(model, [f"{s}_{j}" for j in UR5_JOINTS], f"{s}_hand_point") for s in SIDES
         ]
@@ -239,7 +241,8 @@ class TommExpert(Expert):
             down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
             released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
             t_via = 0.5 * (t_start + t_pre)
-            steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
+            steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed]
+            steps += [t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
             values = [home, home, via, pre, squeeze, squeeze, lifted, lifted, down, down, released, home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
