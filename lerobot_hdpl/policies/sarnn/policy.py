@@ -32,6 +32,12 @@ from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 from lerobot_hdpl.policies.sarnn.core import SIDES, SarnnCore
 
 
+def _all_finite(x: Tensor, chunk: int = 1 << 20) -> bool:
+    """torch.isfinite(x).all(), in chunks so that a training batch needs no full-size temporaries."""
+    flat = x.reshape(-1)
+    return all(bool(torch.isfinite(part).all()) for part in flat.split(chunk))
+
+
 class SarnnPolicyBase(PreTrainedPolicy):
     """Shared LeRobot wrapper; subclasses set `config_class`, `name` and `core_class`."""
 
@@ -97,7 +103,7 @@ class SarnnPolicyBase(PreTrainedPolicy):
                     f"{'(B, T, ' if sequence else '(B, '}{', '.join(map(str, expected))}) images"
                 )
         for key in (*keys.values(), OBS_STATE):
-            if not torch.isfinite(batch[key]).all():
+            if not _all_finite(batch[key]):
                 raise ValueError(f"{self.name}: '{key}' contains NaN or infinite values")
         return {side: batch[key] for side, key in keys.items()}
 
