@@ -14,7 +14,9 @@ documented workspace / joint-limit rule of each robot), and `info["action_clampe
 
 from __future__ import annotations
 
+import json
 import os
+from pathlib import Path
 
 import lerobot_hdpl._headless as _headless
 
@@ -64,6 +66,7 @@ class BoxLiftEnv(gym.Env):
         render_mode: str | None = "rgb_array",
         episode_steps: int | None = None,
         position_jitter_m: float = DEFAULT_POSITION_JITTER_M,
+        outcome_log: str | None = None,
         **box_overrides,
     ):
         super().__init__()
@@ -76,6 +79,11 @@ class BoxLiftEnv(gym.Env):
         self.render_mode = render_mode
         self.episode_steps = int(episode_steps or robot_cls.episode_steps)
         self.position_jitter_m = float(position_jitter_m)
+        # JSONL file that gets one line per finished episode (seed, condition, outcome): LeRobot's
+        # eval loop keeps only `is_success`, the reproduction needs the paper's outcome classes.
+        self.outcome_log = Path(outcome_log) if outcome_log else None
+        self._episode_seed: int | None = None
+        self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.
         self._box_overrides = dict(box_overrides)
         self._conditions = tuple(c.with_overrides(**self._box_overrides) for c in robot_cls.conditions[self.task])
@@ -141,6 +149,8 @@ class BoxLiftEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        self._episode_seed = None if seed is None else int(seed)
+        self._episode_logged = False
         options = options or {}
         n = self.n_conditions
         if "condition_index" in options:
@@ -232,7 +242,20 @@ class BoxLiftEnv(gym.Env):
         terminated = self._monitor.done and not truncated
         obs = self._observe()
         reward = 1.0 if self._monitor.outcome == "success" else 0.0
-        return obs, reward, terminated, truncated, self._info()
+        info = self._info()
+        if self._monitor.done and self.outcome_log is not None and not self._episode_logged:
+            self._log_outcome(info)
+        return obs, reward, terminated, truncated, info
+
+    def _log_outcome(self, info: dict) -> None:
+        """Append this finished episode to `outcome_log` (one JSON object per line)."""
+        self._episode_logged = True
+        record = {"seed": self._episode_seed, "task": self.task, **{k: info[k] for k in (
+            "outcome", "is_success", "both_reached", "both_grasped", "lifted", "step", "max_force_n", "end_reason",
+            "condition")}}
+        self.outcome_log.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.outcome_log, "a") as f:  # one short write per line: safe with parallel envs
+            f.write(json.dumps(record) + "\n")
 
     def _validate_action(self, action) -> np.ndarray:
         a = np.asarray(action, dtype=np.float64)
@@ -315,6 +338,7 @@ class BoxLiftEnv(gym.Env):
             "outcome": mon.outcome,
             "is_success": mon.outcome == "success",
             "both_grasped": mon.both_grasped,
+            "both_reached": mon.both_reached,
             "lifted": mon.lifted,
             "condition": dict(self.condition_info),
             "step": self._step_count,

@@ -24,6 +24,8 @@ class BoxLiftEnvConfig(EnvConfig):
     fps: policy rate, 10 Hz as in the paper. episode_length: control steps per episode.
     box_*: optional overrides of every box parameter (None keeps the condition's value).
     position_jitter_m: box placement noise per episode.
+    outcome_log: JSONL file that gets each finished episode's seed, condition and outcome class (None: off);
+        `lerobot-hdpl reproduce` reads it beside lerobot-eval's eval_info.json.
     """
 
     task: str | None = "taught"
@@ -39,6 +41,7 @@ class BoxLiftEnvConfig(EnvConfig):
     box_rgba: list[float] | None = None
     box_solref: list[float] | None = None
     position_jitter_m: float = 0.005
+    outcome_log: str | None = None
     features: dict[str, PolicyFeature] = field(default_factory=dict)
     features_map: dict[str, str] = field(
         default_factory=lambda: {
@@ -79,6 +82,8 @@ class BoxLiftEnvConfig(EnvConfig):
             "episode_steps": self.episode_length,
             "position_jitter_m": self.position_jitter_m,
         }
+        if self.outcome_log:
+            kwargs["outcome_log"] = self.outcome_log
         for name in ("box_width", "box_depth", "box_height", "box_mass", "box_friction", "box_yaw_deg"):
             if getattr(self, name) is not None:
                 kwargs[name] = getattr(self, name)

@@ -43,6 +43,7 @@ class EpisodeMonitor:
         self.outcome_names = outcome_names
         self.box_start_pos = np.array(box_start_pos, dtype=np.float64)
         self.both_grasped = False
+        self.hands_reached = [False, False]  # each hand touched the box at some step (not necessarily together)
         self.lifted = False
         self.max_lift_m = 0.0
         self.max_force_n = 0.0
@@ -54,6 +55,11 @@ class EpisodeMonitor:
         if self.outcome == RUNNING:
             self.outcome = outcome
             self.end_reason = reason
+
+    @property
+    def both_reached(self) -> bool:
+        """Both hands reached the box (Table I's "reaching motion completed"), together or not."""
+        return all(self.hands_reached)
 
     @property
     def done(self) -> bool:
@@ -76,6 +82,7 @@ class EpisodeMonitor:
         """Once per control step: box position, linear velocity, normal force from each hand."""
         left, right = (float(f) >= GRASP_FORCE_MIN_N for f in hold_forces)
         both = left and right
+        self.hands_reached = [self.hands_reached[0] or left, self.hands_reached[1] or right]
         rise = float(box_pos[2] - self.box_start_pos[2])
         if both:
             self.both_grasped = True
