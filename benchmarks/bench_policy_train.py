@@ -200,12 +200,13 @@ def main() -> None:
         print(json.dumps(child_memory(args)))
         return
 
-    def run_child(name: str) -> dict:
+    def run_child(name: str, env: dict | None = None) -> dict:
         keys = ("episodes", "steps", "speed_steps", "ref_steps", "rounds", "threads", "variants")
         cmd = [sys.executable, __file__, "--child", name] + [
             f"--{k.replace('_', '-')}={getattr(args, k)}" for k in keys
         ]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+        child_env = dict(os.environ, **(env or {}))
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=child_env).stdout
         return json.loads(out.strip().splitlines()[-1])
 
     print(
@@ -246,6 +247,17 @@ def main() -> None:
         print(
             f"  {v:14s} {r['episodes']}x{r['steps']}: peak RSS {r['peak_rss_mb']:7.0f} MB, step {r['seconds']:.0f} s"
             + (f"  (~{extra:.0f} MB at {args.episodes}x{args.steps}, extrapolated)" if extra else ""),
+            flush=True,
+        )
+    if "batched-bf16" in memory:
+        # glibc keeps freed chunk buffers (up to 32 MB each) in its heap; a fixed mmap threshold returns them.
+        malloc_env = {"MALLOC_MMAP_THRESHOLD_": "4194304", "MALLOC_TRIM_THRESHOLD_": "8388608"}
+        r = run_child("batched-bf16", malloc_env)
+        r["env"] = malloc_env
+        memory["batched-bf16 with MALLOC_MMAP_THRESHOLD_=4MB"] = r
+        print(
+            f"  batched-bf16 with MALLOC_MMAP_THRESHOLD_=4194304: peak RSS {r['peak_rss_mb']:7.0f} MB, "
+            f"step {r['seconds']:.0f} s",
             flush=True,
         )
     acc = bf16_accuracy(args.threads)
