@@ -19,7 +19,7 @@ from lerobot.datasets import LeRobotDataset
 from lerobot_hdpl.datasets import collect
 from lerobot_hdpl.robots import names
 
-REPO = "lerobot_hdpl/tomm_box_lift"
+REPO = "hdpl/tomm_box_lift"
 
 
 def _args(*argv: str) -> argparse.Namespace:

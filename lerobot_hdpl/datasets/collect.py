@@ -89,13 +89,13 @@ STREAMING_ENCODING = False
 
 
 def default_repo_id(robot: str) -> str:
-    return f"lerobot_hdpl/{robot}_box_lift"
+    return f"hdpl/{robot}_box_lift"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
-    parser.add_argument("--repo-id", default=None, help="dataset repo id 'owner/name' (default lerobot_hdpl/<robot>_box_lift)")
+    parser.add_argument("--repo-id", default=None, help="dataset repo id 'owner/name' (default hdpl/<robot>_box_lift)")
     parser.add_argument("--seed", type=int, default=0, help="seed of episode 0; episode i uses seed + i")
     parser.add_argument("--episodes", type=int, default=None,
                         help="record only the first N episodes of the protocol (default: all)")

@@ -7,8 +7,6 @@ Layout: description.py (the robot description interface), box_lift.py (the gener
 tomm.py / airec.py (the robots), configs.py (LeRobot EnvConfigs), contact_sheet.py (demo renders).
 """
 
-from importlib.util import find_spec
-
 from lerobot_hdpl._headless import choose_mujoco_gl
 
 choose_mujoco_gl()
@@ -16,13 +14,11 @@ choose_mujoco_gl()
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv  # noqa: E402
 from lerobot_hdpl.envs.description import BoxCondition, Expert, SimRobot  # noqa: E402
 from lerobot_hdpl.envs.registry import ENVS, conditions, register_env, robot_class  # noqa: E402
+from lerobot_hdpl.envs.airec import AirecBoxLiftEnv  # noqa: E402
 from lerobot_hdpl.envs.tomm import TommBoxLiftEnv  # noqa: E402
 
 register_env(TommBoxLiftEnv)
-if find_spec("lerobot_hdpl.envs.airec") is not None:
-    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv  # noqa: E402
-
-    register_env(AirecBoxLiftEnv)
+register_env(AirecBoxLiftEnv)
 
 from lerobot_hdpl.envs import configs  # noqa: E402,F401  (LeRobot env types)
 
