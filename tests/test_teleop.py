@@ -52,8 +52,28 @@ def test_keyboard_airec_selects_joints():
     q0 = np.zeros(12)
     q = apply_keys("airec", q0, ["2", "d", "w"], state, cfg)  # right arm, joint 2, +
     assert q[7] == pytest.approx(0.1) and np.count_nonzero(q) == 1
-    q = apply_keys("airec", q0, ["3", "g"], KeyboardState(), cfg)  # squeeze mirrors joint 2
-    assert q[1] == pytest.approx(0.1) and q[7] == pytest.approx(-0.1)
+    q = apply_keys("airec", q0, ["3", "g"], KeyboardState(), cfg)  # squeeze: joint 2 of both mirrored arms
+    assert q[1] == pytest.approx(-0.1) and q[7] == pytest.approx(-0.1)
+
+
+def test_keyboard_squeeze_brings_the_airec_hands_together():
+    import gymnasium as gym
+
+    env = gym.make("lerobot_hdpl/AirecBoxLift-v0", task="fabric")
+    sim = env.unwrapped
+    obs, _ = env.reset(seed=0)
+    q = np.concatenate([obs["agent_pos"][0:6], obs["agent_pos"][14:20]])
+
+    def hand_gap():
+        left, right = (sim.data.site_xpos[sim.model.site(f"{s}_palm_site").id] for s in ("left", "right"))
+        return float(np.linalg.norm(left - right))
+
+    gap_before = hand_gap()
+    state, cfg = KeyboardState(), BimanualKeyboardConfig(step_rad=0.05)
+    for _ in range(5):
+        q = apply_keys("airec", q, ["3", "g"], state, cfg)
+        env.step(q.astype(np.float32))
+    assert hand_gap() < gap_before - 0.1
 
 
 def test_keyboard_without_a_backend_fails_clearly(monkeypatch):

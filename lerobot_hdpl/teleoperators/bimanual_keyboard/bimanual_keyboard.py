@@ -39,8 +39,9 @@ def apply_keys(family: str, target: np.ndarray, keys: list[str], state: Keyboard
     """New command vector (action order) after one step with `keys` pressed.
 
     TOMM: half = 3 hand coordinates per side; squeezing moves each selected hand along y
-    toward the other one. AIREC: half = 6 joints; squeezing moves `squeeze_joint` of the
-    left arm by +step and of the right arm by -step (mirror-symmetric arms).
+    toward the other one. AIREC: half = 6 joints; the arms' axes mirror each other (equal joint
+    values give mirror-image poses), so squeezing lowers `squeeze_joint` (shoulder roll by
+    default: lower moves each hand toward the middle) by the same step on both arms.
     """
     target = np.array(target, dtype=np.float64)
     half = len(target) // 2
@@ -70,10 +71,8 @@ def apply_keys(family: str, target: np.ndarray, keys: list[str], state: Keyboard
                     target[half + 1] -= squeeze * toward_right * config.step_m
             else:
                 j = config.squeeze_joint - 1
-                if "left" in state.sides:
-                    target[j] += squeeze * config.step_rad
-                if "right" in state.sides:
-                    target[half + j] -= squeeze * config.step_rad
+                for side in state.sides:
+                    target[offset[side] + j] -= squeeze * config.step_rad
     return target
 
 

@@ -23,7 +23,7 @@ class BimanualKeyboardConfig(TeleoperatorConfig):
             the targets start from that robot's present state.
         step_m: TOMM hand displacement per 10 Hz step while a key is held (metres).
         step_rad: AIREC joint displacement per step (radians).
-        squeeze_joint: AIREC joint (1..6) that squeezing moves, mirrored on the two arms.
+        squeeze_joint: AIREC joint (1..6) that squeezing lowers on both (mirrored) arms; 2 = shoulder roll, which brings the hands together.
         backend: `auto` (pynput where it can capture, else the terminal), `pynput` (hold keys
             to move), `terminal` (each key press is one step; terminals report no releases).
     """
@@ -31,7 +31,7 @@ class BimanualKeyboardConfig(TeleoperatorConfig):
     robot_id: str | None = None
     step_m: float = 0.005
     step_rad: float = 0.02
-    squeeze_joint: int = 1
+    squeeze_joint: int = 2
     backend: str = "auto"
 
     def __post_init__(self):

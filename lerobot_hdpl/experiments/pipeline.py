@@ -1,0 +1,165 @@
+"""Train and evaluate through LeRobot's own console scripts, resumably.
+
+Every number the reproduction reports comes from the installed `lerobot-train` and
+`lerobot-eval`, run as subprocesses exactly as a user would run them, so a count here equals
+what `lerobot-eval` prints for the same checkpoint. The sim's outcome class of each episode
+(success / force error / fall / fail), which LeRobot's eval loop does not carry, is written by
+the env itself to a JSONL log (`--env.outcome_log`), and cross-checked against the success
+flags of `eval_info.json`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from lerobot_hdpl.experiments.tables import ConditionResult
+
+DONE_MARKER = "hdpl_done.json"
+"""Written into a run folder once its job finished, so a resumed reproduction skips it."""
+
+
+def console_script(name: str) -> str:
+    """Path of an installed console script of this interpreter's environment."""
+    beside = Path(sys.executable).parent / name
+    if beside.exists():
+        return str(beside)
+    found = shutil.which(name)
+    if found is None:
+        raise FileNotFoundError(f"console script '{name}' not found beside {sys.executable} or on PATH; is lerobot installed?")
+    return found
+
+
+def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False) -> None:
+    """Run `cmd`, streaming its output to the terminal (unless quiet) and to `log_path`."""
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, PYTHONUNBUFFERED="1", HF_HUB_OFFLINE=os.environ.get("HF_HUB_OFFLINE", "1"))
+    with open(log_path, "w") as log:
+        log.write(" ".join(cmd) + "\n")
+        log.flush()
+        process = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+        assert process.stdout is not None
+        for line in process.stdout:
+            log.write(line)
+            if not quiet:
+                sys.stdout.write(line)
+        code = process.wait()
+    if code != 0:
+        tail = "".join(log_path.read_text().splitlines(keepends=True)[-30:])
+        raise RuntimeError(f"{Path(cmd[0]).name} failed with exit code {code}; log: {log_path}\n{tail}")
+
+
+def train(
+    policy_type: str,
+    dataset_repo_id: str,
+    dataset_root: Path,
+    output_dir: Path,
+    steps: int,
+    batch_size: int,
+    seed: int,
+    extra_args: Sequence[str] = (),
+    quiet: bool = False,
+) -> Path:
+    """Train one policy with `lerobot-train`; returns the final `pretrained_model` folder.
+
+    A finished run (its done marker present) is not redone; an interrupted one resumes from
+    its last checkpoint with `--resume=true`.
+    """
+    pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
+    if (output_dir / DONE_MARKER).exists() and pretrained.exists():
+        return pretrained
+    if pretrained.exists():
+        cmd = [console_script("lerobot-train"), f"--config_path={pretrained / 'train_config.json'}", "--resume=true"]
+    else:
+        if output_dir.exists():
+            shutil.rmtree(output_dir)  # an attempt that died before its first checkpoint
+        cmd = [
+            console_script("lerobot-train"),
+            f"--policy.type={policy_type}",
+            f"--dataset.repo_id={dataset_repo_id}",
+            f"--dataset.root={dataset_root}",
+            f"--output_dir={output_dir}",
+            f"--steps={steps}",
+            f"--batch_size={batch_size}",
+            f"--seed={seed}",
+            f"--save_freq={max(1, steps // 4)}",
+            "--policy.device=cpu",
+            "--policy.push_to_hub=false",
+            "--wandb.enable=false",
+            # One decoding worker keeps up with the model (a batch of 8 episodes decodes in ~3 s,
+            # a step takes ~10 s) and leaves the second core to the model.
+            "--num_workers=1",
+            *extra_args,
+        ]
+    log_name = "train_resume.log" if "--resume=true" in cmd else "train.log"
+    run_logged(cmd, output_dir.parent / f"{output_dir.name}.{log_name}", quiet=quiet)
+    (output_dir / DONE_MARKER).write_text(json.dumps({"policy": policy_type, "steps": steps, "seed": seed}))
+    return pretrained
+
+
+def evaluate(
+    checkpoint: Path,
+    robot: str,
+    policy_name: str,
+    task: str,
+    trials: int,
+    seed: int,
+    output_dir: Path,
+    batch_size: int = 1,
+    quiet: bool = False,
+) -> ConditionResult:
+    """Evaluate a checkpoint with `lerobot-eval` on one condition; returns its outcomes.
+
+    A finished evaluation (its done marker present) is read back instead of being redone.
+    """
+    outcome_log = output_dir / "outcomes.jsonl"
+    if not (output_dir / DONE_MARKER).exists():
+        if output_dir.exists():
+            shutil.rmtree(output_dir)
+        output_dir.mkdir(parents=True)
+        cmd = [
+            console_script("lerobot-eval"),
+            f"--policy.path={checkpoint}",
+            f"--env.type={robot}",
+            f"--env.task={task}",
+            f"--env.outcome_log={outcome_log}",
+            f"--eval.n_episodes={trials}",
+            f"--eval.batch_size={min(batch_size, trials)}",
+            "--eval.use_async_envs=false",
+            f"--seed={seed}",
+            f"--output_dir={output_dir}",
+            "--policy.device=cpu",
+        ]
+        run_logged(cmd, output_dir / "eval.log", quiet=quiet)
+        (output_dir / DONE_MARKER).write_text(json.dumps({"checkpoint": str(checkpoint), "task": task}))
+    return read_outcomes(output_dir, robot, policy_name, task, trials)
+
+
+def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, trials: int) -> ConditionResult:
+    """Join the env's outcome log with lerobot-eval's eval_info.json and check they agree."""
+    records = [json.loads(line) for line in (output_dir / "outcomes.jsonl").read_text().splitlines() if line.strip()]
+    # lerobot-eval resets every rollout with an explicit seed; a vector env that finished
+    # early auto-resets without one and keeps stepping until its batch is done. Only the
+    # first finished episode of each explicit seed is an evaluated trial.
+    by_seed: dict[int, dict] = {}
+    for record in records:
+        if record.get("seed") is not None:
+            by_seed.setdefault(int(record["seed"]), record)
+    records = [by_seed[s] for s in sorted(by_seed)]
+    if len(records) != trials:
+        raise RuntimeError(f"{output_dir}: the env logged {len(records)} finished episodes, expected {trials}")
+    overall = json.loads((output_dir / "eval_info.json").read_text())["overall"]
+    lerobot_successes = round(overall["pc_success"] * overall["n_episodes"] / 100)
+    result = ConditionResult(robot, policy_name, task,
+                             outcomes=[r["outcome"] for r in records],
+                             both_reached=[bool(r.get("both_reached", False)) for r in records])
+    ours = result.counts()["success"]
+    if ours != lerobot_successes:
+        raise RuntimeError(f"{output_dir}: outcome log has {ours} successes but lerobot-eval counted {lerobot_successes}")
+    return result
+

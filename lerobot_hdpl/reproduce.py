@@ -1,0 +1,104 @@
+"""`lerobot-hdpl reproduce`: the paper's comparison (Table I / Table II) in one command.
+
+    lerobot-hdpl reproduce --robot tomm|airec [--trials N] [--quick] [--out DIR]
+
+1. records the paper's demonstration set with `lerobot-hdpl collect` (or reuses it),
+2. trains `hierarchical_sarnn` and `single_sarnn` on the same data, with the same budget and
+   seed, through the installed `lerobot-train`,
+3. evaluates both through the installed `lerobot-eval` on every test condition of the paper,
+4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`.
+
+Every step is resumable: a finished dataset, training or evaluation is not redone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
+from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
+from lerobot_hdpl.experiments.pipeline import console_script, evaluate, run_logged, train
+from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, ConditionResult, markdown_table, write_tables
+
+POLICIES = ("hierarchical_sarnn", "single_sarnn")
+PROTOCOL_EPISODES = {"tomm": 24, "airec": 48}
+EPISODE_FRAMES = {"tomm": 180, "airec": 151}
+TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", choices=sorted(TEST_TASKS), required=True, help="which experiment: tomm (Table I) or airec (Table II)")
+    parser.add_argument("--trials", type=int, default=None, help=f"evaluation episodes per condition (default {PAPER_TRIALS}, as the paper)")
+    parser.add_argument("--quick", action="store_true", help="toy-scale smoke test of the whole pipeline (numbers are not results)")
+    parser.add_argument("--budget", choices=sorted(BUDGETS), default=None, help="training/eval budget preset (default: full, or quick with --quick)")
+    parser.add_argument("--steps", type=int, default=None, help="override the budget's lerobot-train steps per policy")
+    parser.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES), help="which policies to train and evaluate")
+    parser.add_argument("--seed", type=int, default=1000, help="seed of data collection, training and evaluation")
+    parser.add_argument("--out", type=Path, default=Path("outputs/reproduce"), help="output folder (datasets, runs, tables)")
+    parser.add_argument("--eval-batch-size", type=int, default=1, help="parallel envs in lerobot-eval")
+    parser.add_argument("--quiet", action="store_true", help="do not stream lerobot-train / lerobot-eval output")
+
+
+def train_arguments(robot: str, budget: Budget) -> list[str]:
+    """lerobot-train flags both policies share: whole episodes from their first frame (full BPTT),
+    the point loss ramped in over the first third of training, the local dataset read offline."""
+    return [
+        f"--policy.sequence_length={EPISODE_FRAMES[robot]}",
+        "--policy.start_at_episode_start=true",
+        f"--policy.point_loss_ramp_steps={max(1, budget.steps // 3)}",
+        "--dataset.revision=main",
+        f"--log_freq={max(1, min(50, budget.steps // 10))}",
+    ]
+
+
+def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
+              eval_batch_size: int = 1, quiet: bool = False) -> list[ConditionResult]:
+    """Run the whole experiment for one robot; returns one result per (policy, condition)."""
+    out = out / robot
+    timings: dict[str, float] = {}
+
+    start = time.perf_counter()
+    dataset_root = out / "dataset"
+    n_episodes = PROTOCOL_EPISODES[robot] if budget.episodes is None else budget.episodes
+    print(f"[reproduce] {robot}: recording {n_episodes} demonstrations into {dataset_root}", flush=True)
+    run_logged([console_script("lerobot-hdpl"), "collect", "--robot", robot, "--root", str(dataset_root),
+                "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes)],
+               out / "collect.log", quiet=quiet)
+    timings["collect_s"] = time.perf_counter() - start
+
+    results = []
+    for policy in policies:
+        start = time.perf_counter()
+        print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})", flush=True)
+        checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
+                           steps=budget.steps, batch_size=budget.batch_size, seed=seed, quiet=quiet,
+                           extra_args=train_arguments(robot, budget))
+        timings[f"train_{policy}_s"] = time.perf_counter() - start
+        for task in TEST_TASKS[robot]:
+            start = time.perf_counter()
+            print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
+            result = evaluate(checkpoint, robot, policy, task, budget.trials, seed,
+                              out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet)
+            timings[f"eval_{policy}_{task}_s"] = time.perf_counter() - start
+            results.append(result)
+            print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
+
+    md_path, json_path = write_tables(results, out, TABLE_NAMES[robot])
+    (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
+                                              "policies": list(policies), "timings_s": timings}, indent=2))
+    print(markdown_table(results))
+    print(f"[reproduce] tables: {md_path} {json_path}")
+    return results
+
+
+def run(args: argparse.Namespace) -> int:
+    budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
+    if args.trials is not None or args.steps is not None:
+        budget = Budget(budget.name, steps=args.steps or budget.steps, batch_size=budget.batch_size,
+                        trials=args.trials or budget.trials, episodes=budget.episodes)
+    reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
+              eval_batch_size=args.eval_batch_size, quiet=args.quiet)
+    return 0

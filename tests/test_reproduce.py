@@ -1,0 +1,61 @@
+"""`lerobot-hdpl reproduce --quick`: the whole experiment pipeline at toy scale (a smoke test;
+its numbers are not results), through the installed console scripts."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lerobot_hdpl.experiments.pipeline import read_outcomes
+
+CLI = str(Path(sys.executable).parent / "lerobot-hdpl")
+
+
+@pytest.mark.slow
+def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
+    out = tmp_path / "repro"
+    cmd = [CLI, "reproduce", "--robot", "tomm", "--quick", "--out", str(out), "--quiet"]
+    subprocess.run(cmd, check=True, timeout=900)
+
+    rows = json.loads((out / "tomm" / "table1_tomm.json").read_text())
+    assert [(r["policy"], r["task"]) for r in rows] == [("hierarchical_sarnn", "box_22cm"), ("single_sarnn", "box_22cm")]
+    for row in rows:
+        assert sum(row["counts"].values()) == row["trials"] == 2
+        assert set(row["counts"]) == {"success", "force_error", "fail"}
+        assert row["paper_counts"] is not None and 0 <= row["both_reached"] <= 2
+    table = (out / "tomm" / "table1_tomm.md").read_text()
+    assert "| hierarchical_sarnn | box_22cm |" in table and "5/10 / 3/10 / 2/10" in table
+    run = json.loads((out / "tomm" / "run.json").read_text())
+    assert run["budget"]["name"] == "quick" and "train_single_sarnn_s" in run["timings_s"]
+    # The counts are lerobot-eval's: its eval_info.json agrees with the env's outcome log.
+    eval_dir = out / "tomm" / "eval" / "hierarchical_sarnn" / "box_22cm"
+    info = json.loads((eval_dir / "eval_info.json").read_text())
+    assert info["overall"]["n_episodes"] == 2
+
+    # A second run redoes nothing: no training or evaluation log is rewritten.
+    logs = sorted((out / "tomm").rglob("*.log"))
+    stamps = {p: p.stat().st_mtime_ns for p in logs if "collect" not in p.name}
+    subprocess.run(cmd, check=True, timeout=300)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+
+
+def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):
+    records = [
+        {"seed": 1000, "outcome": "success", "both_reached": True},
+        {"seed": None, "outcome": "fail"},  # a vector env's auto-reset episode: not a trial
+        {"seed": 1001, "outcome": "force_error", "both_reached": True},
+        {"seed": 1001, "outcome": "fail"},  # the same seed again: only its first episode counts
+    ]
+    (tmp_path / "outcomes.jsonl").write_text("\n".join(json.dumps(r) for r in records) + "\n")
+    (tmp_path / "eval_info.json").write_text(json.dumps({"overall": {"pc_success": 50.0, "n_episodes": 2}}))
+    result = read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=2)
+    assert result.counts() == {"success": 1, "force_error": 1, "fail": 0}
+    assert result.both_reached == [True, True]
+
+    (tmp_path / "eval_info.json").write_text(json.dumps({"overall": {"pc_success": 0.0, "n_episodes": 2}}))
+    with pytest.raises(RuntimeError, match="outcome log has 1 successes but lerobot-eval counted 0"):
+        read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=2)
+    with pytest.raises(RuntimeError, match="logged 2 finished episodes, expected 3"):
+        read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=3)
