@@ -1,7 +1,7 @@
 """`lerobot-hdpl`: what LeRobot's own commands do not cover.
 
 Subcommands:
-  demo      render scripted episodes of the sims (and, once trained, a short end-to-end run)
+  demo      scripted episodes of the sims, then a short collect -> train -> eval run
   collect   record the paper's demonstration protocol as a LeRobotDataset
   reproduce train and evaluate both policies and write the paper's tables
   figures   draw the paper's figures from a checkpoint
@@ -13,27 +13,15 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import sys
 
 # subcommand -> (module, help). The module provides add_arguments(parser) and run(args) -> int.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    "demo": ("lerobot_hdpl.demo", "short end-to-end demo: scripted episodes, then collect/train/eval"),
+    "demo": ("lerobot_hdpl.demo", "short end-to-end demo: scripted episodes, then collect -> train -> eval"),
     "collect": ("lerobot_hdpl.datasets.collect", "record the paper's demonstration protocol as a LeRobotDataset"),
     "reproduce": ("lerobot_hdpl.reproduce", "train and evaluate both policies, write Table I / Table II"),
     "figures": ("lerobot_hdpl.figures", "draw the paper's Figs. 5-8 from a checkpoint"),
 }
-
-
-def _available_subcommands() -> dict[str, tuple[str, str]]:
-    found = {}
-    for name, (module, help_text) in SUBCOMMANDS.items():
-        try:
-            if importlib.util.find_spec(module) is not None:
-                found[name] = (module, help_text)
-        except ModuleNotFoundError:  # the subcommand's package is not part of this install
-            continue
-    return found
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lerobot-hdpl", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
-    for name, (module_name, help_text) in _available_subcommands().items():
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
         module = importlib.import_module(module_name)
         sub_parser = sub.add_parser(name, help=help_text, description=help_text)
         module.add_arguments(sub_parser)

@@ -6,7 +6,8 @@
 2. trains `hierarchical_sarnn` and `single_sarnn` on the same data, with the same budget and
    seed, through the installed `lerobot-train`,
 3. evaluates both through the installed `lerobot-eval` on every test condition of the paper,
-4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`.
+4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`,
+5. draws Figs. 5-8 from the two checkpoints (`lerobot-hdpl figures`).
 
 Every step is resumable: a finished dataset, training or evaluation is not redone.
 """
@@ -70,6 +71,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     timings["collect_s"] = time.perf_counter() - start
 
     results = []
+    checkpoints: dict[str, Path] = {}
     for policy in policies:
         start = time.perf_counter()
         print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})", flush=True)
@@ -77,6 +79,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                            steps=budget.steps, batch_size=budget.batch_size, seed=seed, quiet=quiet,
                            extra_args=train_arguments(robot, budget))
         timings[f"train_{policy}_s"] = time.perf_counter() - start
+        checkpoints[policy] = checkpoint
         for task in TEST_TASKS[robot]:
             start = time.perf_counter()
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
@@ -87,6 +90,15 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     md_path, json_path = write_tables(results, out, TABLE_NAMES[robot])
+    figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png"]
+    if set(POLICIES) <= set(checkpoints) and not all((out / "figures" / f).exists() for f in figure_files):
+        start = time.perf_counter()
+        figure_episodes = 1 if budget.name == "quick" else 3
+        run_logged([console_script("lerobot-hdpl"), "figures", "--robot", robot,
+                    "--policy", str(checkpoints["hierarchical_sarnn"]), "--baseline", str(checkpoints["single_sarnn"]),
+                    "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(out / "figures")],
+                   out / "figures.log", quiet=quiet)
+        timings["figures_s"] = time.perf_counter() - start
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
                                               "policies": list(policies), "timings_s": timings}, indent=2))
     print(markdown_table(results))

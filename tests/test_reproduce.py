@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lerobot_hdpl.experiments.pipeline import read_outcomes
@@ -40,6 +41,24 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     subprocess.run(cmd, check=True, timeout=300)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
 
+    # The figures come from the same checkpoints, run in closed loop with their traces.
+    hier = out / "tomm" / "train" / "hierarchical_sarnn" / "checkpoints" / "last" / "pretrained_model"
+    figs = out / "tomm" / "figures"
+    import cv2
+
+    shapes = {name: cv2.imread(str(figs / name)).shape for name in
+              ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png")}
+    assert shapes["fig7_pca_states.png"][1] >= 3 * 360  # Left, Right and Union panels
+    assert shapes["fig8_hier_vs_single.png"][1] >= 2 * 360  # hierarchical beside single
+
+    from lerobot_hdpl.figures import load_policy, rollout
+
+    run = rollout(*load_policy(hier), "tomm", "box_22cm", seed=7)
+    steps = len(run.left_images)
+    assert run.measured_state.shape == run.predicted_state.shape == (steps, 10)
+    assert run.trace["union_c"].shape == (steps, 20) and run.trace["left_points"].shape == (steps, 5, 2)
+    assert np.all((run.trace["left_points"] >= 0) & (run.trace["left_points"] <= 1))
+
 
 def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):
     records = [
@@ -59,3 +78,13 @@ def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp
         read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=2)
     with pytest.raises(RuntimeError, match="logged 2 finished episodes, expected 3"):
         read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=3)
+
+
+def test_pca_finds_the_direction_of_largest_variance():
+    from lerobot_hdpl.experiments.plots import pca_2d
+
+    rng = np.random.default_rng(0)
+    samples = rng.normal(size=(500, 3)) * np.array([5.0, 1.0, 0.1]) + 3.0
+    mean, components = pca_2d(samples)
+    np.testing.assert_allclose(mean, samples.mean(0))
+    assert abs(components[0, 0]) > 0.99 and abs(components[1, 1]) > 0.99

@@ -1,0 +1,110 @@
+"""Small OpenCV plotting helpers for the paper's figures (no plotting library needed)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+WHITE = (255, 255, 255)
+BLACK = (0, 0, 0)
+GREY = (180, 180, 180)
+# Colours per series (RGB): blue, orange, green, red, purple, brown.
+PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
+
+
+def text(img: np.ndarray, s: str, org: tuple[int, int], scale: float = 0.45, color=BLACK) -> None:
+    cv2.putText(img, s, org, cv2.FONT_HERSHEY_SIMPLEX, scale, color, 1, cv2.LINE_AA)
+
+
+def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], title: str,
+              size: tuple[int, int] = (360, 560), xlabel: str = "step", ylabel: str = "") -> np.ndarray:
+    """One panel: each series is (x, y, label, rgb colour, dashed)."""
+    h, w = size
+    img = np.full((h, w, 3), 255, np.uint8)
+    left, right, top, bottom = 56, 12, 30, 40
+    xs = np.concatenate([s[0] for s in series])
+    ys = np.concatenate([s[1] for s in series])
+    x0, x1 = float(xs.min()), float(xs.max()) or 1.0
+    y0, y1 = float(np.nanmin(ys)), float(np.nanmax(ys))
+    if y1 - y0 < 1e-9:
+        y0, y1 = y0 - 0.5, y1 + 0.5
+    pad = 0.05 * (y1 - y0)
+    y0, y1 = y0 - pad, y1 + pad
+
+    def to_px(x, y):
+        px = left + (np.asarray(x) - x0) / max(x1 - x0, 1e-9) * (w - left - right)
+        py = top + (1 - (np.asarray(y) - y0) / (y1 - y0)) * (h - top - bottom)
+        return np.stack([px, py], -1).astype(np.int32)
+
+    cv2.rectangle(img, (left, top), (w - right, h - bottom), GREY, 1)
+    for frac in (0.0, 0.5, 1.0):
+        yv = y0 + frac * (y1 - y0)
+        py = int(to_px(x0, yv)[1])
+        text(img, f"{yv:.2f}", (4, py + 4), 0.35)
+        xv = x0 + frac * (x1 - x0)
+        px = int(to_px(xv, y0)[0])
+        text(img, f"{xv:.0f}", (px - 8, h - bottom + 14), 0.35)
+    text(img, f"{title} [{ylabel}]" if ylabel else title, (left, 20), 0.5)
+    text(img, xlabel, (w // 2 - 10, h - 8), 0.4)
+    for i, (x, y, label, color, dashed) in enumerate(series):
+        pts = to_px(x, y)
+        bgr = color[::-1]
+        for j in range(len(pts) - 1):
+            if dashed and j % 4 >= 2:
+                continue
+            cv2.line(img, tuple(map(int, pts[j])), tuple(map(int, pts[j + 1])), bgr, 2 if not dashed else 1, cv2.LINE_AA)
+        ly = top + 14 + 14 * i
+        cv2.line(img, (w - right - 150, ly - 4), (w - right - 130, ly - 4), bgr, 2)
+        text(img, label, (w - right - 125, ly), 0.38)
+    return img[:, :, ::-1].copy()  # BGR drawing -> RGB image
+
+
+def trajectory_plot(groups: list[tuple[list[np.ndarray], str, tuple]], title: str,
+                    size: tuple[int, int] = (360, 360)) -> np.ndarray:
+    """2-D trajectories (e.g. PCA of internal states): groups of (list of (T, 2) arrays, label, rgb)."""
+    h, w = size
+    img = np.full((h, w, 3), 255, np.uint8)
+    margin, top = 20, 30
+    allpts = np.concatenate([t for trajs, _, _ in groups for t in trajs])
+    lo, hi = allpts.min(0), allpts.max(0)
+    span = np.maximum(hi - lo, 1e-9)
+
+    def to_px(p):
+        q = (p - lo) / span
+        return np.stack([margin + q[:, 0] * (w - 2 * margin), top + (1 - q[:, 1]) * (h - top - margin)], -1).astype(np.int32)
+
+    cv2.rectangle(img, (margin, top), (w - margin, h - margin), GREY, 1)
+    text(img, title, (margin, 20), 0.5)
+    for i, (trajs, label, color) in enumerate(groups):
+        bgr = color[::-1]
+        for traj in trajs:
+            pts = to_px(traj)
+            cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, bgr, 1, cv2.LINE_AA)
+            cv2.circle(img, tuple(map(int, pts[0])), 3, bgr, -1)
+        text(img, label, (margin + 6, top + 16 + 14 * i), 0.4, bgr)
+    return img[:, :, ::-1].copy()
+
+
+def hstack(panels: list[np.ndarray], gap: int = 8) -> np.ndarray:
+    h = max(p.shape[0] for p in panels)
+    padded = [np.pad(p, ((0, h - p.shape[0]), (0, gap), (0, 0)), constant_values=255) for p in panels]
+    return np.concatenate(padded, 1)
+
+
+def vstack(panels: list[np.ndarray], gap: int = 8) -> np.ndarray:
+    w = max(p.shape[1] for p in panels)
+    padded = [np.pad(p, ((0, gap), (0, w - p.shape[1]), (0, 0)), constant_values=255) for p in panels]
+    return np.concatenate(padded, 0)
+
+
+def pca_2d(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, components (2, D)) of the first two principal components of samples (N, D)."""
+    mean = samples.mean(0)
+    _, _, vt = np.linalg.svd(samples - mean, full_matrices=False)
+    return mean, vt[:2]
+
+
+def save_png(path, rgb: np.ndarray) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(path), rgb[:, :, ::-1]):
+        raise OSError(f"could not write {path}")

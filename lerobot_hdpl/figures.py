@@ -1,0 +1,191 @@
+"""`lerobot-hdpl figures`: the paper's Figs. 5-8 as PNGs, from any checkpoint, in closed loop.
+
+    lerobot-hdpl figures --policy CKPT [--baseline CKPT] --robot tomm|airec --out DIR
+
+The policy runs in the sim exactly as in `lerobot-eval` (LeRobot's observation conversion and
+the checkpoint's own pre/post processors) with `record_trace` on, so every step's internal
+states, attention points and predictions are kept:
+
+- fig5_attention.png: the encoded (o) and predicted (+) attention points of each side drawn over
+  that side's image along an untaught-condition episode;
+- fig6_force.png: predicted against measured force (and proximity on TOMM) of each hand;
+- fig7_pca_states.png: PCA of the Left-, Right- and Union-LSTM cell states, one colour per condition
+  (taught ones against the untaught one);
+- fig8_hier_vs_single.png (with --baseline): PCA of the internal states of both models on the
+  untaught test condition.
+
+Unlike `reproduce`, this module runs the policy in-process, because it reads the policy's
+internal states, which no LeRobot command exposes.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
+
+# Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
+FIGURE_TASKS = {"tomm": ("box_26cm", "box_32cm", "box_22cm"), "airec": ("fabric", "cardboard", "blue", "white", "untrained")}
+UNTAUGHT_TASK = {"tomm": "box_22cm", "airec": "untrained"}
+GYM_IDS = {"tomm": "lerobot_hdpl/TommBoxLift-v0", "airec": "lerobot_hdpl/AirecBoxLift-v0"}
+
+
+@dataclass
+class Rollout:
+    """One closed-loop episode of a policy with everything the figures need."""
+
+    task: str
+    seed: int
+    outcome: str
+    left_images: np.ndarray  # (T, H, W, 3) uint8
+    right_images: np.ndarray
+    state_names: list[str]
+    measured_state: np.ndarray  # (T, S), the policy's [0, 1] units
+    predicted_state: np.ndarray  # (T, S): predicted at step t for step t + 1
+    trace: dict[str, np.ndarray]  # (T, ...) per key
+
+
+def load_policy(path: Path):
+    """A trained checkpoint and its processors, as lerobot-eval builds them."""
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+
+    config = PreTrainedConfig.from_pretrained(path)
+    config.device = "cpu"
+    policy = get_policy_class(config.type).from_pretrained(path, config=config)
+    policy.eval()
+    policy.record_trace = True
+    preprocessor, postprocessor = make_pre_post_processors(config, pretrained_path=str(path),
+                                                           preprocessor_overrides={"device_processor": {"device": "cpu"}})
+    return policy, preprocessor, postprocessor
+
+
+@torch.no_grad()
+def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
+    from lerobot.envs.utils import preprocess_observation
+    from lerobot.utils.constants import OBS_STATE
+
+    env = gym.make(GYM_IDS[robot], task=task)
+    obs, info = env.reset(seed=seed)
+    policy.reset()
+    lefts, rights, measured = [], [], []
+    done = False
+    while not done:
+        batch = preprocessor(preprocess_observation(obs))
+        lefts.append(obs["pixels"]["left"])
+        rights.append(obs["pixels"]["right"])
+        measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
+        action = postprocessor(policy.select_action(batch))
+        obs, _, terminated, truncated, info = env.step(action[0].numpy())
+        done = terminated or truncated
+    env.close()
+    trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
+    return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), list(env.unwrapped.state_names),
+                   np.stack(measured), trace["state_pred"], trace)
+
+
+def fig5_attention(run: Rollout, every: int = 15, scale: int = 3) -> np.ndarray:
+    """Attention points over each side's image: encoded (circle) and predicted for the next step (cross)."""
+    import cv2
+
+    rows = []
+    for side, images in (("left", run.left_images), ("right", run.right_images)):
+        tiles = []
+        for t in range(0, len(images), every):
+            tile = cv2.resize(images[t], None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)[:, :, ::-1].copy()
+            size = tile.shape[0]
+            for k, (x, y) in enumerate(run.trace[f"{side}_points"][t]):
+                cv2.circle(tile, (int(x * size), int(y * size)), 5, PALETTE[k % len(PALETTE)][::-1], 2)
+            for k, (x, y) in enumerate(run.trace[f"{side}_points_pred"][t]):
+                cv2.drawMarker(tile, (int(x * size), int(y * size)), PALETTE[k % len(PALETTE)][::-1], cv2.MARKER_CROSS, 9, 1)
+            tile = tile[:, :, ::-1].copy()
+            text(tile, f"t={t}", (3, 12), 0.4, (255, 255, 255))
+            tiles.append(tile)
+        row = hstack(tiles, gap=2)
+        label = np.full((22, row.shape[1], 3), 255, np.uint8)
+        text(label, f"{side} image ({run.task}, seed {run.seed}, outcome {run.outcome}): o encoded, + predicted", (4, 15))
+        rows.append(vstack([label, row], gap=0))
+    return vstack(rows)
+
+
+def fig6_force(run: Rollout) -> np.ndarray:
+    """Predicted (solid) against measured (dashed) touch signals of each hand, normalized [0, 1]."""
+    t = np.arange(len(run.measured_state))
+    wanted = [n for n in run.state_names if n.endswith(("force", "proximity", "force_1"))]
+    panels = []
+    for side in ("left", "right"):
+        series = []
+        for i, name in enumerate(n for n in wanted if n.startswith(side)):
+            j = run.state_names.index(name)
+            color = PALETTE[i % len(PALETTE)]
+            # state_pred at step t is the prediction for t + 1: shift it onto the step it predicts.
+            series.append((t[1:], run.predicted_state[:-1, j], f"{name} pred", color, False))
+            series.append((t, run.measured_state[:, j], f"{name} meas", color, True))
+        panels.append(line_plot(series, f"{side} hand ({run.task}, {run.outcome})", ylabel="normalized"))
+    return hstack(panels)
+
+
+def _pca_panel(runs: list[Rollout], key: str, title: str, color_of: dict[str, tuple]) -> np.ndarray:
+    samples = np.concatenate([r.trace[key] for r in runs])
+    mean, components = pca_2d(samples)
+    groups: dict[str, list[np.ndarray]] = {}
+    for r in runs:
+        groups.setdefault(r.task, []).append((r.trace[key] - mean) @ components.T)
+    return trajectory_plot([(trajs, task, color_of[task]) for task, trajs in groups.items()], title)
+
+
+def fig7_pca(runs: list[Rollout]) -> np.ndarray:
+    """PCA of each LSTM's cell state, one colour per condition (paper Fig. 7)."""
+    color_of = {task: PALETTE[i % len(PALETTE)] for i, task in enumerate(dict.fromkeys(r.task for r in runs))}
+    keys = [("left_c", "Left-LSTM c"), ("right_c", "Right-LSTM c"), ("union_c", "Union-LSTM c")]
+    keys = [(k, t) for k, t in keys if k in runs[0].trace] or [("c", "LSTM c")]
+    return hstack([_pca_panel(runs, key, title, color_of) for key, title in keys])
+
+
+def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
+    """PCA of the internal states on the untaught test: hierarchical (union c) against single (c)."""
+    def panel(runs, key, name):
+        by_outcome: dict[str, list[np.ndarray]] = {}
+        samples = np.concatenate([r.trace[key] for r in runs])
+        mean, components = pca_2d(samples)
+        for r in runs:
+            by_outcome.setdefault(r.outcome, []).append((r.trace[key] - mean) @ components.T)
+        groups = [(trajs, f"{outcome} ({len(trajs)})", PALETTE[i % len(PALETTE)]) for i, (outcome, trajs) in enumerate(sorted(by_outcome.items()))]
+        return trajectory_plot(groups, f"{name}: {key}")
+    return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", type=Path, required=True, help="hierarchical_sarnn checkpoint (pretrained_model folder)")
+    parser.add_argument("--baseline", type=Path, default=None, help="single_sarnn checkpoint, for Fig. 8")
+    parser.add_argument("--robot", choices=sorted(FIGURE_TASKS), required=True, help="which sim to run in")
+    parser.add_argument("--episodes", type=int, default=3, help="closed-loop episodes per condition")
+    parser.add_argument("--seed", type=int, default=2000, help="seed of the first episode")
+    parser.add_argument("--out", type=Path, default=Path("outputs/figures"), help="output folder")
+
+
+def run(args: argparse.Namespace) -> int:
+    policy, pre, post = load_policy(args.policy)
+    runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
+            for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
+    untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]
+    written = {
+        "fig5_attention.png": fig5_attention(untaught[0]),
+        "fig6_force.png": fig6_force(untaught[0]),
+        "fig7_pca_states.png": fig7_pca(runs),
+    }
+    if args.baseline is not None:
+        base, base_pre, base_post = load_policy(args.baseline)
+        single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)
+                  for i in range(args.episodes)]
+        written["fig8_hier_vs_single.png"] = fig8_compare(untaught, single)
+    for name, image in written.items():
+        save_png(args.out / name, image)
+        print(f"[figures] {args.out / name}")
+    return 0
