@@ -242,3 +242,15 @@ def test_airec_with_a_fake_bridge_reads_fingertips_and_clamps_joints():
             robot.send_action({n: 0.0 for n in names.AIREC_ACTION_NAMES})
     finally:
         robot.disconnect()
+
+
+def test_real_configs_reject_malformed_limits_and_crops():
+    from lerobot_hdpl.robots import AirecConfig, TommConfig
+
+    with pytest.raises(ValueError, match=r"workspace_min .* must be <= workspace_max"):
+        TommConfig(workspace_min=[0.5, 0, 0], workspace_max=[0.4, 1, 1])
+    with pytest.raises(ValueError, match=r"joint_max must be 6 joint limits"):
+        AirecConfig(joint_max=[1.0] * 5)
+    with pytest.raises(ValueError, match=r"left_crop must be \[x, y, w, h\]"):
+        TommConfig(left_crop=[0, 0, 64])
+    assert AirecConfig(right_crop=[]).right_crop is None  # empty: that half of the image

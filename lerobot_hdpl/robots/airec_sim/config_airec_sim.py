@@ -6,29 +6,15 @@ from dataclasses import dataclass
 
 from lerobot.robots import RobotConfig
 
+from lerobot_hdpl.robots.config_base import SimRobotConfig
+
 
 @RobotConfig.register_subclass("airec_sim")
 @dataclass
-class AirecSimConfig(RobotConfig):
-    """Simulated AIREC: two arms lifting one of four boxes, cameras `left`/`right` 64x64x3.
+class AirecSimConfig(SimRobotConfig):
+    """Simulated AIREC: two arms lifting one of four boxes; `task` is one of `taught`, `fabric`, `cardboard`, `blue`, `white`, `untrained`.
 
-    Attributes:
-        task: the env's condition name (`taught`, `fabric`, `cardboard`, `blue`, `white`, `untrained`).
-        seed: seed of the first episode; episode k is reset with `seed + k`.
-        auto_reset: start the next episode as soon as one ends (needed by `lerobot-record`,
-            which only counts time); `lerobot-hdpl collect` resets explicitly.
-        condition_index / repetition: pin every episode to one condition of `task` (empty:
-            the env picks it from the seed). With `seed`, they reproduce a recorded episode,
-            e.g. for `lerobot-replay` (the values are in a collect dataset's
-            meta/hdpl_protocol.json).
-        feature_suffix: appended to every motor/sensor feature name. Leave empty for recording
-            (the dataset names of docs/architecture.md); `.pos` for `lerobot-rollout`, which in
-            LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
+    Every field is described in `SimRobotConfig`.
     """
 
     task: str = "taught"
-    seed: int = 0
-    auto_reset: bool = True
-    condition_index: int | None = None
-    repetition: int | None = None
-    feature_suffix: str = ""
