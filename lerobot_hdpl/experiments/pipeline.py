@@ -46,6 +46,7 @@ def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False) -> None:
         assert process.stdout is not None
         for line in process.stdout:
             log.write(line)
+            log.flush()  # the log is where a --quiet run's progress is followed
             if not quiet:
                 sys.stdout.write(line)
         code = process.wait()
