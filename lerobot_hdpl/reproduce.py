@@ -21,7 +21,7 @@ from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
-from lerobot_hdpl.experiments.pipeline import console_script, evaluate, run_logged, train
+from lerobot_hdpl.experiments.pipeline import DONE_MARKER, console_script, evaluate, run_logged, train
 from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, ConditionResult, markdown_table, write_tables
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
@@ -60,6 +60,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     """Run the whole experiment for one robot; returns one result per (policy, condition)."""
     out = out / robot
     timings: dict[str, float] = {}
+    # A resumed run skips finished steps; keep the times they took when they ran.
+    previous = json.loads((out / "run.json").read_text())["timings_s"] if (out / "run.json").exists() else {}
+
+    def timed(key: str, done_before: bool, start: float) -> None:
+        timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
 
     start = time.perf_counter()
     dataset_root = out / "dataset"
@@ -73,19 +78,19 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     results = []
     checkpoints: dict[str, Path] = {}
     for policy in policies:
-        start = time.perf_counter()
+        start, done_before = time.perf_counter(), (out / "train" / policy / DONE_MARKER).exists()
         print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})", flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
                            steps=budget.steps, batch_size=budget.batch_size, seed=seed, quiet=quiet,
                            extra_args=train_arguments(robot, budget))
-        timings[f"train_{policy}_s"] = time.perf_counter() - start
+        timed(f"train_{policy}_s", done_before, start)
         checkpoints[policy] = checkpoint
         for task in TEST_TASKS[robot]:
-            start = time.perf_counter()
+            start, done_before = time.perf_counter(), (out / "eval" / policy / task / DONE_MARKER).exists()
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoint, robot, policy, task, budget.trials, seed,
                               out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet)
-            timings[f"eval_{policy}_{task}_s"] = time.perf_counter() - start
+            timed(f"eval_{policy}_{task}_s", done_before, start)
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
@@ -99,6 +104,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                     "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(out / "figures")],
                    out / "figures.log", quiet=quiet)
         timings["figures_s"] = time.perf_counter() - start
+    elif "figures_s" in previous:
+        timings["figures_s"] = previous["figures_s"]
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
                                               "policies": list(policies), "timings_s": timings}, indent=2))
     print(markdown_table(results))

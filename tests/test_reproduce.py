@@ -40,6 +40,8 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     stamps = {p: p.stat().st_mtime_ns for p in logs if "collect" not in p.name}
     subprocess.run(cmd, check=True, timeout=300)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    # ... and keeps the training times of the first run rather than the ~0 s of the skip.
+    assert json.loads((out / "tomm" / "run.json").read_text())["timings_s"]["train_single_sarnn_s"] == run["timings_s"]["train_single_sarnn_s"]
 
     # The figures come from the same checkpoints, run in closed loop with their traces.
     hier = out / "tomm" / "train" / "hierarchical_sarnn" / "checkpoints" / "last" / "pretrained_model"
