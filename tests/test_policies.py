@@ -291,6 +291,42 @@ def test_point_loss_ramps_in_with_optimizer_steps():
     assert policy.point_loss_weight() == pytest.approx(0.1)
 
 
+def test_image_loss_on_a_random_share_of_pairs_estimates_the_full_image_loss():
+    batch = sequence_batch(b=2, t=8)
+    full = make_policy(input_noise_std=0.0, **FP32)
+    half = make_policy(input_noise_std=0.0, image_loss_pair_fraction=0.25, **FP32)
+    half.load_state_dict(full.state_dict())
+    full.train()
+    half.train()
+    with torch.no_grad():
+        reference = full.forward(batch)[1]["image_loss"]
+        torch.manual_seed(0)
+        draws = torch.tensor([half.forward(batch)[1]["image_loss"] for _ in range(200)])
+    assert draws.std() > 1e-3 * reference  # a different subset each step ...
+    assert draws.mean() == pytest.approx(reference, rel=0.005)  # ... whose mean is the full loss
+    half.eval()  # evaluation scores every pair
+    with torch.no_grad():
+        assert half.forward(batch)[1]["image_loss"] == pytest.approx(reference, rel=1e-6)
+    with pytest.raises(ValueError, match="image_loss_pair_fraction"):
+        make_config(image_loss_pair_fraction=0.0)
+
+
+def test_learning_rate_is_constant_by_default_and_decays_by_cosine_when_asked():
+    assert make_config().get_scheduler_preset() is None  # the paper: constant Adam
+    cfg = make_config(optimizer_lr=3e-3, scheduler_decay_steps=10, scheduler_final_lr_ratio=0.1)
+    policy = make_policy(optimizer_lr=3e-3, scheduler_decay_steps=10)
+    optimizer = cfg.get_optimizer_preset().build(policy.parameters())
+    scheduler = cfg.get_scheduler_preset().build(optimizer, num_training_steps=10)
+    lrs = []
+    for _ in range(10):
+        lrs.append(optimizer.param_groups[0]["lr"])
+        optimizer.step()
+        scheduler.step()
+    assert lrs[0] == pytest.approx(3e-3)
+    assert all(a > b for a, b in zip(lrs, lrs[1:], strict=False))
+    assert optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)
+
+
 # --- checkpoints -----------------------------------------------------------------------------------------
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 from lerobot.configs import FeatureType, NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
+from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 from lerobot.utils.constants import ACTION, OBS_STATE
 
 from lerobot_hdpl.policies.sarnn.layers import N_CONV_LAYERS, feature_map_size
@@ -47,6 +48,7 @@ class SarnnConfigBase(PreTrainedConfig):
 
     Losses (all masked by `*_is_pad`, computed in the paper's [0, 1] range):
         image_loss_weight: Weight of the next-image MSE.
+        image_loss_pair_fraction: Share of each batch's valid (t, t+1) frame pairs, drawn at random every step, that the next-image MSE is computed on (1.0: all of them, the reference; less: an unbiased estimate of the same loss at that share of the image codec's cost).
         state_loss_weight: Weight of the next-sensor-state MSE (motor signal, force, proximity ...).
         action_loss_weight: Weight of the action (next motor command) MSE.
         point_loss_weight: Final weight of the MSE between predicted points and the next step's encoded points.
@@ -71,6 +73,8 @@ class SarnnConfigBase(PreTrainedConfig):
         optimizer_eps: Adam epsilon.
         optimizer_weight_decay: Adam weight decay (L2).
         optimizer_grad_clip_norm: Gradient-norm clip that lerobot-train applies (0: none).
+        scheduler_decay_steps: Cosine decay of the learning rate from optimizer_lr over this many steps (0: constant, as the paper).
+        scheduler_final_lr_ratio: Learning rate at the end of the cosine decay, as a fraction of optimizer_lr.
     """
 
     normalization_mapping: dict[str, NormalizationMode] = field(
@@ -96,6 +100,7 @@ class SarnnConfigBase(PreTrainedConfig):
     heatmap_size: float = 0.1
 
     image_loss_weight: float = 0.1
+    image_loss_pair_fraction: float = 1.0
     state_loss_weight: float = 1.0
     action_loss_weight: float = 1.0
     point_loss_weight: float = 0.1
@@ -122,6 +127,8 @@ class SarnnConfigBase(PreTrainedConfig):
     optimizer_eps: float = 1e-7
     optimizer_weight_decay: float = 0.0
     optimizer_grad_clip_norm: float = 0.0  # the reference SARNN does not clip
+    scheduler_decay_steps: int = 0
+    scheduler_final_lr_ratio: float = 0.1
 
     def __post_init__(self):
         super().__post_init__()
@@ -132,6 +139,10 @@ class SarnnConfigBase(PreTrainedConfig):
         if self.sequence_length < 2:
             raise ValueError(
                 f"sequence_length must be >= 2 (a step and its successor); got {self.sequence_length}"
+            )
+        if not 0.0 < self.image_loss_pair_fraction <= 1.0:
+            raise ValueError(
+                f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
             )
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
@@ -165,8 +176,15 @@ class SarnnConfigBase(PreTrainedConfig):
             grad_clip_norm=self.optimizer_grad_clip_norm,
         )
 
-    def get_scheduler_preset(self) -> None:
-        return None
+    def get_scheduler_preset(self) -> CosineDecayWithWarmupSchedulerConfig | None:
+        if self.scheduler_decay_steps <= 0:
+            return None
+        return CosineDecayWithWarmupSchedulerConfig(
+            num_warmup_steps=0,
+            num_decay_steps=self.scheduler_decay_steps,
+            peak_lr=self.optimizer_lr,
+            decay_lr=self.optimizer_lr * self.scheduler_final_lr_ratio,
+        )
 
     def validate_features(self) -> None:
         """Clear errors for a feature set the SARNN policies cannot use."""

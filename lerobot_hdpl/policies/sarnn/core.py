@@ -308,6 +308,11 @@ class SarnnCore(nn.Module):
         # Image loss on the valid (t, t+1) pairs only; frames are gathered chunk by chunk inside the
         # checkpointed function, so no copy of the selected images outlives its chunk.
         pair_index = torch.nonzero(valid_next.reshape(-1)).squeeze(1)  # over (B, T-1)
+        if self.training and cfg.image_loss_pair_fraction < 1.0 and pair_index.numel() > 0:
+            # A random subset of the pairs, in time order so that chunks stay contiguous in memory.
+            n_keep = max(1, round(cfg.image_loss_pair_fraction * pair_index.numel()))
+            keep = torch.randperm(pair_index.numel(), device=pair_index.device)[:n_keep].sort().values
+            pair_index = pair_index[keep]
         n_valid = int(pair_index.numel())
         frame_index = pair_index // (t - 1) * t + pair_index % (t - 1)  # frame t of each pair, in (B*T)
         image_sse = state.new_zeros((), dtype=torch.float32)
