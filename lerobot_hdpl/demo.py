@@ -13,10 +13,11 @@ the result (`lerobot-hdpl reproduce` is the experiment).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from pathlib import Path
 
-from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
+from lerobot_hdpl.experiments.budgets import BUDGETS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,8 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from lerobot_hdpl.reproduce import reproduce
 
     demo = BUDGETS["demo"]
-    budget = Budget("demo", steps=args.steps or demo.steps, batch_size=demo.batch_size,
-                    trials=args.trials or demo.trials, episodes=demo.episodes)
+    budget = dataclasses.replace(demo, steps=args.steps or demo.steps, trials=args.trials or demo.trials)
     results = reproduce("tomm", budget, args.out, policies=["hierarchical_sarnn"], quiet=args.quiet)
     for result in results:
         counts = result.counts()

@@ -15,8 +15,11 @@ Every step is resumable: a finished dataset, training or evaluation is not redon
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
@@ -41,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("outputs/reproduce"), help="output folder (datasets, runs, tables)")
     parser.add_argument("--eval-batch-size", type=int, default=1, help="parallel envs in lerobot-eval")
     parser.add_argument("--quiet", action="store_true", help="do not stream lerobot-train / lerobot-eval output")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="policies trained at once, the cores split between them (default: one per core, "
+                             "at most one per policy)")
 
 
 def train_arguments(robot: str, budget: Budget) -> list[str]:
@@ -50,13 +56,17 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
         f"--policy.sequence_length={EPISODE_FRAMES[robot]}",
         "--policy.start_at_episode_start=true",
         f"--policy.point_loss_ramp_steps={max(1, budget.steps // 3)}",
+        f"--policy.optimizer_lr={budget.learning_rate}",
+        f"--policy.image_loss_pair_fraction={budget.image_loss_pair_fraction}",
+        f"--policy.activation_checkpointing={str(budget.activation_checkpointing).lower()}",
+        f"--policy.scheduler_decay_steps={budget.steps if budget.cosine_decay else 0}",
         "--dataset.revision=main",
         f"--log_freq={max(1, min(50, budget.steps // 10))}",
     ]
 
 
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
-              eval_batch_size: int = 1, quiet: bool = False) -> list[ConditionResult]:
+              eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition)."""
     out = out / robot
     timings: dict[str, float] = {}
@@ -75,20 +85,32 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                out / "collect.log", quiet=quiet)
     timings["collect_s"] = time.perf_counter() - start
 
-    results = []
-    checkpoints: dict[str, Path] = {}
-    for policy in policies:
+    jobs = max(1, min(len(policies), jobs or os.cpu_count() or 1))
+    threads = max(1, (os.cpu_count() or 1) // jobs) if jobs > 1 else None
+
+    def train_policy(policy: str) -> Path:
         start, done_before = time.perf_counter(), (out / "train" / policy / DONE_MARKER).exists()
-        print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})", flush=True)
+        print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})"
+              + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else ""),
+              flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
                            steps=budget.steps, batch_size=budget.batch_size, seed=seed, quiet=quiet,
-                           extra_args=train_arguments(robot, budget))
+                           extra_args=train_arguments(robot, budget),
+                           echo_prefix=policy if jobs > 1 else None, threads=threads)
         timed(f"train_{policy}_s", done_before, start)
-        checkpoints[policy] = checkpoint
+        return checkpoint
+
+    # Two small recurrent models on two cores train faster side by side, one thread each, than one
+    # after the other on two threads (their per-step convolutions are too small to use both well).
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        checkpoints = dict(zip(policies, pool.map(train_policy, policies), strict=True))
+
+    results = []
+    for policy in policies:
         for task in TEST_TASKS[robot]:
             start, done_before = time.perf_counter(), (out / "eval" / policy / task / DONE_MARKER).exists()
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
-            result = evaluate(checkpoint, robot, policy, task, budget.trials, seed,
+            result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed,
                               out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet)
             timed(f"eval_{policy}_{task}_s", done_before, start)
             results.append(result)
@@ -116,8 +138,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     if args.trials is not None or args.steps is not None:
-        budget = Budget(budget.name, steps=args.steps or budget.steps, batch_size=budget.batch_size,
-                        trials=args.trials or budget.trials, episodes=budget.episodes)
+        budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials)
     reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
-              eval_batch_size=args.eval_batch_size, quiet=args.quiet)
+              eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs)
     return 0

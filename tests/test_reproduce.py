@@ -55,6 +55,13 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
 
     from lerobot_hdpl.figures import load_policy, rollout
 
+    # Both policies trained with the budget's shared recipe.
+    for policy in ("hierarchical_sarnn", "single_sarnn"):
+        pretrained = out / "tomm" / "train" / policy / "checkpoints" / "last" / "pretrained_model"
+        train_cfg = json.loads((pretrained / "train_config.json").read_text())
+        assert (train_cfg["batch_size"], train_cfg["policy"]["optimizer_lr"]) == (2, 3e-3)
+        assert train_cfg["policy"]["image_loss_pair_fraction"] == 0.25
+
     run = rollout(*load_policy(hier), "tomm", "box_22cm", seed=7)
     steps = len(run.left_images)
     assert run.measured_state.shape == run.predicted_state.shape == (steps, 10)
@@ -90,3 +97,15 @@ def test_pca_finds_the_direction_of_largest_variance():
     mean, components = pca_2d(samples)
     np.testing.assert_allclose(mean, samples.mean(0))
     assert abs(components[0, 0]) > 0.99 and abs(components[1, 1]) > 0.99
+
+
+def test_parallel_runs_echo_only_progress_lines_with_their_name_and_get_their_threads(tmp_path, capsys):
+    from lerobot_hdpl.experiments.pipeline import run_logged
+
+    script = "import os; print('noise'); print('INFO step:5 loss:0.1'); print('threads', os.environ['OMP_NUM_THREADS'])"
+    log = tmp_path / "run.log"
+    run_logged([sys.executable, "-c", script], log, echo_prefix="single_sarnn", threads=1)
+    assert capsys.readouterr().out == "[single_sarnn] step:5 loss:0.1\n"
+    assert log.read_text().splitlines()[1:] == ["noise", "INFO step:5 loss:0.1", "threads 1"]  # the log keeps all
+    with pytest.raises(RuntimeError, match="exit code 3"):
+        run_logged([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, quiet=True)

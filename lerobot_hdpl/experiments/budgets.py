@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Budget:
-    """What one reproduction run spends per policy."""
+    """What one reproduction run spends per policy, and the training recipe both policies share."""
 
     name: str
     """Label printed in the tables and the README."""
@@ -19,18 +19,34 @@ class Budget:
     """Evaluation episodes per test condition (the paper: 10)."""
     episodes: int | None
     """Demonstrations to record (the protocol's first N episodes); None: the paper's whole set."""
+    learning_rate: float = 1e-3
+    """Adam learning rate of both policies."""
+    image_loss_pair_fraction: float = 1.0
+    """Share of frame pairs the next-image loss is computed on each step (1.0: all, the reference)."""
+    activation_checkpointing: bool = True
+    """Recompute conv activations in backward (needed to fit big batches; costs ~25% time)."""
+    cosine_decay: bool = False
+    """Decay the learning rate to a tenth along a cosine over the run (False: constant, as the paper)."""
 
 
-# One optimizer step on 8 whole TOMM episodes (8 x 180 frames, both images) takes about 10 s on
-# the 2-core development machine (lerobot-train, 2 threads): ~144 frames/s.
+# The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
+# about 8 h per policy (one step of 8 whole TOMM episodes takes ~10 s, ~144 frames/s). The CPU
+# budget spends the same compute on many more, smaller steps: 2 episodes per step at 3e-3, the
+# image loss on a random quarter of the frame pairs (the conv codec is half of a step's cost), no
+# activation checkpointing (a 2-episode batch fits in ~3 GB), and a cosine decay of the learning rate
+# so that the last checkpoint, the one evaluated, is not caught mid-oscillation. Measured with the two policies
+# training side by side on the 2 cores (one thread each): ~2.5-3 s per step; at batch 8 and 1e-3
+# the policies had not left the copy-the-current-pose regime after 120 steps (0/10, hands
+# stalled short of the box), while 2 episodes at 3e-3 reached the box within 150 steps.
+CPU_RECIPE = dict(learning_rate=3e-3, image_loss_pair_fraction=0.25, activation_checkpointing=False, cosine_decay=True)
+
 BUDGETS = {
-    # The paper trains for 1000 epochs (TOMM: 3000 steps of 8 episodes, `configs/*_paper.json`).
-    # On a 2-core CPU that is ~8 h per policy, so the default stops at 240 steps (80 TOMM epochs,
-    # 40 AIREC epochs, ~40 min per policy) for one robot's reproduction to fit in about 90 minutes.
-    "full": Budget("full", steps=240, batch_size=8, trials=10, episodes=None),
+    # The default of `lerobot-hdpl reproduce`: about 40 min of training per robot for both policies.
+    "full": Budget("full", steps=1000, batch_size=2, trials=10, episodes=None, **CPU_RECIPE),
+    # The paper's 1000 epochs at its recipe (TOMM: 3000 steps of 8 episodes, `configs/*_paper.json`).
     "paper": Budget("paper", steps=3000, batch_size=8, trials=10, episodes=None),
-    # The README's main job: ~8 minutes of training, enough to see the pipeline work end to end.
-    "demo": Budget("demo", steps=50, batch_size=8, trials=10, episodes=None),
+    # The README's main job: a few minutes of training, enough to see the pipeline work end to end.
+    "demo": Budget("demo", steps=100, batch_size=2, trials=10, episodes=None, **CPU_RECIPE),
     # A smoke test of the whole pipeline (used by the test suite); its numbers are not results.
-    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4),
+    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4, **CPU_RECIPE),
 }

@@ -35,10 +35,22 @@ def console_script(name: str) -> str:
     return found
 
 
-def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False) -> None:
-    """Run `cmd`, streaming its output to the terminal (unless quiet) and to `log_path`."""
+PROGRESS_MARK = "step:"
+"""lerobot-train's periodic log lines contain this; a run that shares the terminal echoes only them."""
+
+
+def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False, echo_prefix: str | None = None,
+               threads: int | None = None) -> None:
+    """Run `cmd`, streaming its output to `log_path` and to the terminal (unless quiet).
+
+    With `echo_prefix`, only lerobot-train's periodic log lines reach the terminal, prefixed: several
+    runs can then share it without their progress bars overwriting each other. `threads` sets the
+    subprocess's torch / OpenMP threads (two runs in parallel on two cores: one each).
+    """
     log_path.parent.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PYTHONUNBUFFERED="1", HF_HUB_OFFLINE=os.environ.get("HF_HUB_OFFLINE", "1"))
+    if threads is not None:
+        env["OMP_NUM_THREADS"] = str(threads)
     with open(log_path, "w") as log:
         log.write(" ".join(cmd) + "\n")
         log.flush()
@@ -47,8 +59,13 @@ def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False) -> None:
         for line in process.stdout:
             log.write(line)
             log.flush()  # the log is where a --quiet run's progress is followed
-            if not quiet:
+            if quiet:
+                continue
+            if echo_prefix is None:
                 sys.stdout.write(line)
+            elif PROGRESS_MARK in line:
+                sys.stdout.write(f"[{echo_prefix}] {line[line.index(PROGRESS_MARK):]}")
+                sys.stdout.flush()
         code = process.wait()
     if code != 0:
         tail = "".join(log_path.read_text().splitlines(keepends=True)[-30:])
@@ -65,6 +82,8 @@ def train(
     seed: int,
     extra_args: Sequence[str] = (),
     quiet: bool = False,
+    echo_prefix: str | None = None,
+    threads: int | None = None,
 ) -> Path:
     """Train one policy with `lerobot-train`; returns the final `pretrained_model` folder.
 
@@ -98,7 +117,8 @@ def train(
             *extra_args,
         ]
     log_name = "train_resume.log" if "--resume=true" in cmd else "train.log"
-    run_logged(cmd, output_dir.parent / f"{output_dir.name}.{log_name}", quiet=quiet)
+    run_logged(cmd, output_dir.parent / f"{output_dir.name}.{log_name}", quiet=quiet, echo_prefix=echo_prefix,
+               threads=threads)
     (output_dir / DONE_MARKER).write_text(json.dumps({"policy": policy_type, "steps": steps, "seed": seed}))
     return pretrained
 
