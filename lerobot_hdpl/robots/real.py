@@ -17,6 +17,7 @@ from lerobot.utils.decorators import check_if_already_connected, check_if_not_co
 
 from lerobot_hdpl.robots import names
 from lerobot_hdpl.robots.low_level import InterpolatingController
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin
 
 logger = logging.getLogger(__name__)
 
@@ -43,7 +44,7 @@ def image_from_ros(msg) -> np.ndarray:
     return image[..., ::-1].copy() if msg.encoding.lower() == "bgr8" else image.copy()
 
 
-class RealBimanualRobot(Robot):
+class RealBimanualRobot(NoCalibrationMixin, Robot):
     """Base of `Tomm` and `Airec`. Subclasses set `family` and implement the `_bridge_*` hooks."""
 
     family: str = ""
@@ -71,16 +72,6 @@ class RealBimanualRobot(Robot):
     @property
     def is_connected(self) -> bool:
         return self.bridge is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        """The arms' own controllers are calibrated; nothing to do here."""
-
-    def configure(self) -> None:
-        """Nothing to write to the hardware; limits and the force stop live in the controller."""
 
     # hooks ------------------------------------------------------------------------------
     def _make_bridge(self):

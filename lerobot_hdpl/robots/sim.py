@@ -26,11 +26,12 @@ from lerobot.robots import Robot
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names, sim_registry
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin
 
 logger = logging.getLogger(__name__)
 
 
-class SimBimanualRobot(Robot):
+class SimBimanualRobot(NoCalibrationMixin, Robot):
     """Base of `TommSim` / `AirecSim`; subclasses set `family` and `gym_id`."""
 
     family: str = ""
@@ -63,16 +64,6 @@ class SimBimanualRobot(Robot):
     @property
     def is_connected(self) -> bool:
         return self.env is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        """A sim needs no calibration."""
-
-    def configure(self) -> None:
-        """Nothing to configure."""
 
     @property
     def unwrapped(self):

@@ -18,6 +18,7 @@ from lerobot.teleoperators import Teleoperator
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import sim_registry
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin, NoFeedbackMixin
 from lerobot_hdpl.teleoperators.bimanual_keyboard.config_bimanual_keyboard import BimanualKeyboardConfig
 
 logger = logging.getLogger(__name__)
@@ -83,7 +84,7 @@ def _pynput_usable() -> bool:
     return bool(_pynput_available) and pynput_can_capture()
 
 
-class BimanualKeyboard(Teleoperator):
+class BimanualKeyboard(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
     config_class = BimanualKeyboardConfig
     name = "bimanual_keyboard"
 
@@ -103,22 +104,8 @@ class BimanualKeyboard(Teleoperator):
         return dict(self.robot.action_features) if self.robot is not None else {}
 
     @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self.backend is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        """Nothing to calibrate."""
-
-    def configure(self) -> None:
-        """Nothing to configure."""
 
     # key events from either backend ------------------------------------------------------
     def _on_press(self, key) -> None:
@@ -188,9 +175,6 @@ class BimanualKeyboard(Teleoperator):
             self.target = np.asarray([obs[n] for n in self.robot.action_keys], dtype=np.float64)
         self.target = apply_keys(self.robot.family, self.target, self._drain(), self.state, self.config)
         return {n: float(v) for n, v in zip(self.robot.action_keys, self.target, strict=True)}
-
-    def send_feedback(self, feedback: dict) -> None:
-        """No force feedback on a keyboard."""
 
     @check_if_not_connected
     def disconnect(self) -> None:

@@ -11,10 +11,11 @@ from lerobot.teleoperators import Teleoperator
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names, sim_registry
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin, NoFeedbackMixin
 from lerobot_hdpl.teleoperators.bimanual_scripted.config_bimanual_scripted import BimanualScriptedConfig
 
 
-class BimanualScripted(Teleoperator):
+class BimanualScripted(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
     config_class = BimanualScriptedConfig
     name = "bimanual_scripted"
 
@@ -31,26 +32,12 @@ class BimanualScripted(Teleoperator):
         return names.action_features(self.config.family) if self.config.family else {}
 
     @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self._connected
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
 
     @check_if_already_connected
     def connect(self, calibrate: bool = True) -> None:
         self._connected = True
-
-    def calibrate(self) -> None:
-        """Nothing to calibrate."""
-
-    def configure(self) -> None:
-        """Nothing to configure."""
 
     def _robot(self):
         if self.robot is None or not self.robot.is_connected:
@@ -62,9 +49,6 @@ class BimanualScripted(Teleoperator):
     @check_if_not_connected
     def get_action(self) -> dict:
         return self._robot().expert_action()
-
-    def send_feedback(self, feedback: dict) -> None:
-        """The scripted demonstrator takes no feedback."""
 
     @check_if_not_connected
     def disconnect(self) -> None:

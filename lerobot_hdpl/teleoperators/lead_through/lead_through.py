@@ -7,10 +7,11 @@ from lerobot.teleoperators import Teleoperator
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin, NoFeedbackMixin
 from lerobot_hdpl.teleoperators.lead_through.config_lead_through import LeadThroughConfig
 
 
-class LeadThrough(Teleoperator):
+class LeadThrough(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
     config_class = LeadThroughConfig
     name = "lead_through"
 
@@ -24,22 +25,8 @@ class LeadThrough(Teleoperator):
         return names.action_features("airec")
 
     @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self.bridge is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        """Offsets come from the config."""
-
-    def configure(self) -> None:
-        """Nothing to configure."""
 
     @check_if_already_connected
     def connect(self, calibrate: bool = True) -> None:
@@ -67,9 +54,6 @@ class LeadThrough(Teleoperator):
         q = np.concatenate([np.asarray(self.bridge.get(side).position[:6], float) for side in ("left", "right")])
         q = q + np.asarray(self.config.joint_offsets, float)
         return {n: float(v) for n, v in zip(names.AIREC_ACTION_NAMES, q, strict=True)}
-
-    def send_feedback(self, feedback: dict) -> None:
-        """The device takes no feedback."""
 
     @check_if_not_connected
     def disconnect(self) -> None:

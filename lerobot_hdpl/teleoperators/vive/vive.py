@@ -7,6 +7,7 @@ from lerobot.teleoperators import Teleoperator
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names
+from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin, NoFeedbackMixin
 from lerobot_hdpl.teleoperators.vive.config_vive import ViveConfig
 
 # SteamVR tracking frame (x right, y up, z toward the operator) -> robot world (x fwd, y left, z up)
@@ -19,7 +20,7 @@ def clutched_hand_target(hand_at_engage, controller_at_engage, controller_now, s
     return np.asarray(hand_at_engage, float) + scale * delta
 
 
-class Vive(Teleoperator):
+class Vive(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
     config_class = ViveConfig
     name = "vive"
 
@@ -37,22 +38,8 @@ class Vive(Teleoperator):
         return names.action_features("tomm")
 
     @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self.vr is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        """The clutch needs no calibration."""
-
-    def configure(self) -> None:
-        """Nothing to configure."""
 
     @check_if_already_connected
     def connect(self, calibrate: bool = True) -> None:
@@ -114,9 +101,6 @@ class Vive(Teleoperator):
                 self._engage[side] = None
         q = np.concatenate([self.hand["left"], self.hand["right"]])
         return {n: float(v) for n, v in zip(names.TOMM_ACTION_NAMES, q, strict=True)}
-
-    def send_feedback(self, feedback: dict) -> None:
-        """No haptic feedback is sent."""
 
     @check_if_not_connected
     def disconnect(self) -> None:
