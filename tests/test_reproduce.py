@@ -109,3 +109,23 @@ def test_parallel_runs_echo_only_progress_lines_with_their_name_and_get_their_th
     assert log.read_text().splitlines()[1:] == ["noise", "INFO step:5 loss:0.1", "threads 1"]  # the log keeps all
     with pytest.raises(RuntimeError, match="exit code 3"):
         run_logged([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, quiet=True)
+
+
+def test_demo_trains_the_hierarchical_policy_with_the_demo_budget_and_its_overrides(tmp_path, monkeypatch):
+    import argparse
+
+    import lerobot_hdpl.envs.contact_sheet as contact_sheet
+    import lerobot_hdpl.reproduce as reproduce_module
+    from lerobot_hdpl import demo
+    from lerobot_hdpl.experiments.budgets import BUDGETS
+
+    calls = []
+    monkeypatch.setattr(contact_sheet, "render_contact_sheets", lambda out: [])
+    monkeypatch.setattr(reproduce_module, "reproduce", lambda robot, budget, out, **kw: calls.append((robot, budget, kw)) or [])
+    parser = argparse.ArgumentParser()
+    demo.add_arguments(parser)
+    assert demo.run(parser.parse_args(["--out", str(tmp_path), "--steps", "7"])) == 0
+    (robot, budget, kw), = calls
+    assert (robot, kw["policies"]) == ("tomm", ["hierarchical_sarnn"])
+    assert budget.steps == 7 and budget.trials == BUDGETS["demo"].trials
+    assert (budget.learning_rate, budget.batch_size) == (BUDGETS["demo"].learning_rate, BUDGETS["demo"].batch_size)
