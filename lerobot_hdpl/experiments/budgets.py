@@ -35,9 +35,9 @@ class Budget:
 # image loss on a random quarter of the frame pairs (the conv codec is half of a step's cost), no
 # activation checkpointing (a 2-episode batch fits in ~3 GB), and a cosine decay of the learning rate
 # so that the last checkpoint, the one evaluated, is not caught mid-oscillation. Measured with the two policies
-# training side by side on the 2 cores (one thread each): ~2.5-3 s per step; at batch 8 and 1e-3
+# training side by side on the 2 cores (one thread each): ~2.5-3 s per step. At batch 8 and 1e-3
 # the policies had not left the copy-the-current-pose regime after 120 steps (0/10, hands
-# stalled short of the box), while 2 episodes at 3e-3 reached the box within 150 steps.
+# stalled short of the box); at 2 episodes and 3e-3 they started reaching the box after 150-500.
 CPU_RECIPE = dict(learning_rate=3e-3, image_loss_pair_fraction=0.25, activation_checkpointing=False, cosine_decay=True)
 
 BUDGETS = {
