@@ -131,12 +131,18 @@ def fig6_force(run: Rollout) -> np.ndarray:
     return hstack(panels)
 
 
-def _pca_panel(runs: list[Rollout], key: str, title: str, color_of: dict[str, tuple]) -> np.ndarray:
-    samples = np.concatenate([r.trace[key] for r in runs])
-    mean, components = pca_2d(samples)
+def _pca_trajectories(runs: list[Rollout], key: str, group_of) -> dict[str, list[np.ndarray]]:
+    """Each run's `key` state projected on the first two principal components of all runs' states,
+    grouped by `group_of(run)` (in first-seen order)."""
+    mean, components = pca_2d(np.concatenate([r.trace[key] for r in runs]))
     groups: dict[str, list[np.ndarray]] = {}
     for r in runs:
-        groups.setdefault(r.task, []).append((r.trace[key] - mean) @ components.T)
+        groups.setdefault(group_of(r), []).append((r.trace[key] - mean) @ components.T)
+    return groups
+
+
+def _pca_panel(runs: list[Rollout], key: str, title: str, color_of: dict[str, tuple]) -> np.ndarray:
+    groups = _pca_trajectories(runs, key, lambda r: r.task)
     return trajectory_plot([(trajs, task, color_of[task]) for task, trajs in groups.items()], title)
 
 
@@ -151,12 +157,8 @@ def fig7_pca(runs: list[Rollout]) -> np.ndarray:
 def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
     """PCA of the internal states on the untaught test: hierarchical (union c) against single (c)."""
     def panel(runs, key, name):
-        by_outcome: dict[str, list[np.ndarray]] = {}
-        samples = np.concatenate([r.trace[key] for r in runs])
-        mean, components = pca_2d(samples)
-        for r in runs:
-            by_outcome.setdefault(r.outcome, []).append((r.trace[key] - mean) @ components.T)
-        groups = [(trajs, f"{outcome} ({len(trajs)})", PALETTE[i % len(PALETTE)]) for i, (outcome, trajs) in enumerate(sorted(by_outcome.items()))]
+        by_outcome = sorted(_pca_trajectories(runs, key, lambda r: r.outcome).items())
+        groups = [(trajs, f"{outcome} ({len(trajs)})", PALETTE[i % len(PALETTE)]) for i, (outcome, trajs) in enumerate(by_outcome)]
         return trajectory_plot(groups, f"{name}: {key}")
     return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
 

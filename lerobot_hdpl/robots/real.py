@@ -16,8 +16,8 @@ from lerobot.robots import Robot
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names
-from lerobot_hdpl.robots.low_level import InterpolatingController
 from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin
+from lerobot_hdpl.robots.low_level import InterpolatingController
 
 logger = logging.getLogger(__name__)
 
