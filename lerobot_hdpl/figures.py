@@ -29,10 +29,10 @@ import numpy as np
 import torch
 
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
+from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
 FIGURE_TASKS = {"tomm": ("box_26cm", "box_32cm", "box_22cm"), "airec": ("fabric", "cardboard", "blue", "white", "untrained")}
-UNTAUGHT_TASK = {"tomm": "box_22cm", "airec": "untrained"}
 GYM_IDS = {"tomm": "lerobot_hdpl/TommBoxLift-v0", "airec": "lerobot_hdpl/AirecBoxLift-v0"}
 
 
@@ -51,8 +51,8 @@ class Rollout:
     trace: dict[str, np.ndarray]  # (T, ...) per key
 
 
-def load_policy(path: Path):
-    """A trained checkpoint and its processors, as lerobot-eval builds them."""
+def load_policy(path: Path, record_trace: bool = True):
+    """A trained checkpoint and its processors, as lerobot-eval builds them (a SARNN one keeping its trace)."""
     from lerobot.configs.policies import PreTrainedConfig
     from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
@@ -60,7 +60,8 @@ def load_policy(path: Path):
     config.device = "cpu"
     policy = get_policy_class(config.type).from_pretrained(path, config=config)
     policy.eval()
-    policy.record_trace = True
+    if record_trace:
+        policy.record_trace = True
     preprocessor, postprocessor = make_pre_post_processors(config, pretrained_path=str(path),
                                                            preprocessor_overrides={"device_processor": {"device": "cpu"}})
     return policy, preprocessor, postprocessor

@@ -4,10 +4,12 @@
 
 1. records the paper's demonstration set with `lerobot-hdpl collect` (or reuses it),
 2. trains `hierarchical_sarnn` and `single_sarnn` on the same data, with the same budget and
-   seed, through the installed `lerobot-train`,
-3. evaluates both through the installed `lerobot-eval` on every test condition of the paper,
-4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`,
-5. draws Figs. 5-8 from the two checkpoints (`lerobot-hdpl figures`).
+   seed, through the installed `lerobot-train` (and, with `--policies ... act diffusion`, LeRobot's
+   own ACT and Diffusion Policy on the same data and seed, with their own recipe),
+3. evaluates each through the installed `lerobot-eval` on every test condition of the paper,
+4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`, and the
+   comparison of all policies run so far (parameters, training time, latency, success),
+5. draws Figs. 5-8 from the two SARNN checkpoints (`lerobot-hdpl figures`).
 
 Every step is resumable: a finished dataset, training or evaluation is not redone.
 """
@@ -23,11 +25,15 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
+from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
+from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows, write_comparison
 from lerobot_hdpl.experiments.pipeline import DONE_MARKER, console_script, evaluate, run_logged, train
-from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, ConditionResult, markdown_table, write_tables
+from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, UNTAUGHT_TASK, ConditionResult, markdown_table, write_tables
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
+"""The paper's comparison; the default of --policies."""
+ALL_POLICIES = POLICIES + BASELINE_POLICIES
 PROTOCOL_EPISODES = {"tomm": 24, "airec": 48}
 EPISODE_FRAMES = {"tomm": 180, "airec": 151}
 TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
@@ -38,8 +44,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, default=None, help=f"evaluation episodes per condition (default {PAPER_TRIALS}, as the paper)")
     parser.add_argument("--quick", action="store_true", help="toy-scale smoke test of the whole pipeline (numbers are not results)")
     parser.add_argument("--budget", choices=sorted(BUDGETS), default=None, help="training/eval budget preset (default: full, or quick with --quick)")
-    parser.add_argument("--steps", type=int, default=None, help="override the budget's lerobot-train steps per policy")
-    parser.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES), help="which policies to train and evaluate")
+    parser.add_argument("--steps", type=int, default=None, help="override the budget's lerobot-train steps per SARNN policy")
+    parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
+    parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
+                        help="which policies to train and evaluate (finished ones are reused, not redone)")
     parser.add_argument("--seed", type=int, default=1000, help="seed of data collection, training and evaluation")
     parser.add_argument("--out", type=Path, default=Path("outputs/reproduce"), help="output folder (datasets, runs, tables)")
     parser.add_argument("--eval-batch-size", type=int, default=1, help="parallel envs in lerobot-eval")
@@ -71,7 +79,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     out = out / robot
     timings: dict[str, float] = {}
     # A resumed run skips finished steps; keep the times they took when they ran.
-    previous = json.loads((out / "run.json").read_text())["timings_s"] if (out / "run.json").exists() else {}
+    previous_run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+    previous = previous_run.get("timings_s", {})
 
     def timed(key: str, done_before: bool, start: float) -> None:
         timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
@@ -90,12 +99,15 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     def train_policy(policy: str) -> Path:
         start, done_before = time.perf_counter(), (out / "train" / policy / DONE_MARKER).exists()
-        print(f"[reproduce] {robot}: training {policy} for {budget.steps} steps (batch {budget.batch_size})"
+        if policy in BASELINE_POLICIES:
+            steps, batch_size, extra_args = budget.baseline_steps, budget.baseline_batch_size, baseline_train_arguments(policy, budget)
+        else:
+            steps, batch_size, extra_args = budget.steps, budget.batch_size, train_arguments(robot, budget)
+        print(f"[reproduce] {robot}: training {policy} for {steps} steps (batch {batch_size})"
               + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else ""),
               flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
-                           steps=budget.steps, batch_size=budget.batch_size, seed=seed, quiet=quiet,
-                           extra_args=train_arguments(robot, budget),
+                           steps=steps, batch_size=batch_size, seed=seed, quiet=quiet, extra_args=extra_args,
                            echo_prefix=policy if jobs > 1 else None, threads=threads)
         timed(f"train_{policy}_s", done_before, start)
         return checkpoint
@@ -117,6 +129,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     md_path, json_path = write_tables(results, out, TABLE_NAMES[robot])
+    print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
+    profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
+                                       out / "eval" / policy / "profile.json") for policy in policies}
+    rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
+    comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], out)
     figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png"]
     if set(POLICIES) <= set(checkpoints) and not all((out / "figures" / f).exists() for f in figure_files):
         start = time.perf_counter()
@@ -128,17 +145,20 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         timings["figures_s"] = time.perf_counter() - start
     elif "figures_s" in previous:
         timings["figures_s"] = previous["figures_s"]
+    # A run of some policies keeps what earlier runs into the same folder recorded of the others.
+    run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                                              "policies": list(policies), "timings_s": timings}, indent=2))
+                                              "policies": run_policies, "timings_s": previous | timings}, indent=2))
     print(markdown_table(results))
-    print(f"[reproduce] tables: {md_path} {json_path}")
+    print(comparison_md.read_text())
+    print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
     return results
 
 
 def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
-    if args.trials is not None or args.steps is not None:
-        budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials)
+    budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
+                                 baseline_steps=args.baseline_steps or budget.baseline_steps)
     reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
               eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs)
     return 0

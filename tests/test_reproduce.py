@@ -30,6 +30,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert "| hierarchical_sarnn | box_22cm |" in table and "5/10 / 3/10 / 2/10" in table
     run = json.loads((out / "tomm" / "run.json").read_text())
     assert run["budget"]["name"] == "quick" and "train_single_sarnn_s" in run["timings_s"]
+    first_timings = run["timings_s"]
     # The counts are lerobot-eval's: its eval_info.json agrees with the env's outcome log.
     eval_dir = out / "tomm" / "eval" / "hierarchical_sarnn" / "box_22cm"
     info = json.loads((eval_dir / "eval_info.json").read_text())
@@ -67,6 +68,29 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert run.measured_state.shape == run.predicted_state.shape == (steps, 10)
     assert run.trace["union_c"].shape == (steps, 20) and run.trace["left_points"].shape == (steps, 5, 2)
     assert np.all((run.trace["left_points"] >= 0) & (run.trace["left_points"] <= 1))
+
+    # LeRobot's ACT and Diffusion Policy join the same folder: the SARNN runs are reused, the
+    # baselines train on the same dataset with their own flags, and all four are compared.
+    subprocess.run([*cmd, "--policies", "hierarchical_sarnn", "single_sarnn", "act", "diffusion"], check=True, timeout=900)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    for baseline, key, value in (("act", "chunk_size", 20), ("diffusion", "num_inference_steps", 10)):
+        train_cfg = json.loads((out / "tomm" / "train" / baseline / "checkpoints" / "last" / "pretrained_model"
+                                / "train_config.json").read_text())
+        assert (train_cfg["steps"], train_cfg["batch_size"], train_cfg["policy"][key]) == (4, 8, value)
+        assert train_cfg["policy"]["pretrained_backbone_weights"] is None  # nothing downloaded
+    comparison = json.loads((out / "tomm" / "comparison_tomm.json").read_text())["rows"]
+    assert [r["policy"] for r in comparison] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
+    table1 = {r["policy"]: r["counts"] for r in json.loads((out / "tomm" / "table1_tomm.json").read_text())}
+    for row in comparison:
+        counts = table1[row["policy"]]
+        assert {name: row["conditions"]["box_22cm"][name] for name in counts} == counts  # lerobot-eval's counts
+        assert row["parameters"] > 0 and 0 < row["latency_p50_ms"] <= row["latency_p99_ms"] and row["steps_timed"] > 0
+        assert row["train_s"] > 0
+    params = {r["policy"]: r["parameters"] for r in comparison}
+    assert params["hierarchical_sarnn"] < params["act"] and params["single_sarnn"] < params["diffusion"]
+    run = json.loads((out / "tomm" / "run.json").read_text())
+    assert run["policies"] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
+    assert run["timings_s"]["train_single_sarnn_s"] == first_timings["train_single_sarnn_s"]
 
 
 def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):

@@ -27,6 +27,10 @@ class Budget:
     """Recompute conv activations in backward (needed to fit big batches; costs ~25% time)."""
     cosine_decay: bool = False
     """Decay the learning rate to a tenth along a cosine over the run (False: constant, as the paper)."""
+    baseline_steps: int = 3000
+    """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
+    baseline_batch_size: int = 8
+    """Frames (each with its action chunk) per baseline step: LeRobot's default batch size."""
 
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
@@ -40,13 +44,16 @@ class Budget:
 # stalled short of the box); at 2 episodes and 3e-3 they started reaching the box after 150-500.
 CPU_RECIPE = dict(learning_rate=3e-3, image_loss_pair_fraction=0.25, activation_checkpointing=False, cosine_decay=True)
 
+# The baselines keep LeRobot's own recipe (batch 8, their default optimizers). 3000 steps is about the
+# wall clock of the SARNN pair here (ACT ~0.9 s, the smaller Diffusion U-Net ~0.75 s per step, one
+# thread each side by side): 24k sampled frames, 3.3 AIREC epochs, against the SARNN's 42.
 BUDGETS = {
     # The default of `lerobot-hdpl reproduce`: about 40 min of training per robot for both policies.
     "full": Budget("full", steps=1000, batch_size=2, trials=10, episodes=None, **CPU_RECIPE),
     # The paper's 1000 epochs at its recipe (TOMM: 3000 steps of 8 episodes, `configs/*_paper.json`).
-    "paper": Budget("paper", steps=3000, batch_size=8, trials=10, episodes=None),
+    "paper": Budget("paper", steps=3000, batch_size=8, trials=10, episodes=None, baseline_steps=100_000),
     # The README's main job: a few minutes of training, enough to see the pipeline work end to end.
-    "demo": Budget("demo", steps=100, batch_size=2, trials=10, episodes=None, **CPU_RECIPE),
+    "demo": Budget("demo", steps=100, batch_size=2, trials=10, episodes=None, baseline_steps=300, **CPU_RECIPE),
     # A smoke test of the whole pipeline (used by the test suite); its numbers are not results.
-    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4, **CPU_RECIPE),
+    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4, baseline_steps=4, **CPU_RECIPE),
 }

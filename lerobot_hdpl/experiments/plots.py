@@ -85,6 +85,35 @@ def trajectory_plot(groups: list[tuple[list[np.ndarray], str, tuple]], title: st
     return img[:, :, ::-1].copy()
 
 
+def grouped_bars(categories: list[str], series: list[tuple[str, list[float], tuple]], title: str,
+                 size: tuple[int, int] = (320, 640), ymax: float = 1.0) -> np.ndarray:
+    """Grouped bar chart: one group per category, one bar per series (label, value per category, rgb)."""
+    h, w = size
+    img = np.full((h, w, 3), 255, np.uint8)
+    left, right, top, bottom = 44, 150, 30, 40
+    plot_w, plot_h = w - left - right, h - top - bottom
+    cv2.rectangle(img, (left, top), (left + plot_w, top + plot_h), GREY, 1)
+    for frac in (0.0, 0.5, 1.0):
+        py = int(top + (1 - frac) * plot_h)
+        text(img, f"{frac * ymax:.1f}", (6, py + 4), 0.35)
+    text(img, title, (left, 20), 0.5)
+    group_w = plot_w / max(1, len(categories))
+    bar_w = group_w * 0.8 / max(1, len(series))
+    for c, category in enumerate(categories):
+        x0 = left + c * group_w + group_w * 0.1
+        text(img, category, (int(x0), h - bottom + 16), 0.38)
+        for s, (_, values, color) in enumerate(series):
+            bar_h = int(round(min(max(values[c], 0.0), ymax) / ymax * plot_h))
+            if bar_h > 0:
+                bx = int(x0 + s * bar_w)
+                cv2.rectangle(img, (bx, top + plot_h - bar_h), (int(bx + bar_w) - 2, top + plot_h), color[::-1], -1)
+    for s, (label, _, color) in enumerate(series):
+        ly = top + 14 + 16 * s
+        cv2.rectangle(img, (w - right + 8, ly - 9), (w - right + 20, ly + 1), color[::-1], -1)
+        text(img, label, (w - right + 26, ly), 0.38)
+    return img[:, :, ::-1].copy()  # BGR drawing -> RGB image
+
+
 def hstack(panels: list[np.ndarray], gap: int = 8) -> np.ndarray:
     h = max(p.shape[0] for p in panels)
     padded = [np.pad(p, ((0, h - p.shape[0]), (0, gap), (0, 0)), constant_values=255) for p in panels]

@@ -19,6 +19,8 @@ TEST_TASKS = {
     "tomm": ("box_22cm",),
     "airec": ("untrained", "cardboard", "blue", "white"),
 }
+# The condition no demonstration showed: the headline of each robot's table and figures.
+UNTAUGHT_TASK = {"tomm": "box_22cm", "airec": "untrained"}
 
 # Table I (TOMM, untaught 22 cm box) and Table II (AIREC): counts out of 10 trials.
 PAPER_RESULTS: dict[str, dict[str, dict[str, tuple[int, ...]]]] = {

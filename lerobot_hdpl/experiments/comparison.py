@@ -1,0 +1,149 @@
+"""All policies of a reproduction side by side: size, training time, latency, success per condition.
+
+The paper compares only its two LSTM models; this table adds LeRobot's ACT and Diffusion Policy
+(`experiments/baselines.py`) trained on the same dataset. Success counts are the ones
+`lerobot-eval` produced for the robot's table; the training time is the wall clock of its
+`lerobot-train` run on this machine; the latency is measured here, in closed loop in the sim.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+
+from lerobot_hdpl.experiments.tables import OUTCOMES, ConditionResult
+
+LATENCY_THREADS = 1
+"""Torch threads while timing `select_action`: one core, as a robot's control loop would give it."""
+
+
+@dataclass
+class PolicyProfile:
+    """What a checkpoint costs: its size and its per-step inference time in closed loop."""
+
+    policy: str
+    parameters: int
+    """Parameters of the policy (trainable or not)."""
+    latency_p50_ms: float
+    """Median time of one control step: pre-processor, `select_action`, post-processor."""
+    latency_p99_ms: float
+    """99th percentile: for a chunking policy (ACT, Diffusion) the steps that compute a new chunk."""
+    latency_mean_ms: float
+    """Mean over the episode: the cost per step, chunk computation spread over the chunk."""
+    steps_timed: int
+    """Control steps in the timed episode."""
+
+
+@torch.no_grad()
+def profile_checkpoint(checkpoint: Path, policy_name: str, robot: str, task: str, seed: int) -> PolicyProfile:
+    """Run one closed-loop episode of the checkpoint in the sim, timing each control step."""
+    import gymnasium as gym
+    from lerobot.envs.utils import preprocess_observation
+
+    from lerobot_hdpl.figures import GYM_IDS, load_policy
+
+    policy, preprocessor, postprocessor = load_policy(checkpoint, record_trace=False)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(LATENCY_THREADS)
+    env = gym.make(GYM_IDS[robot], task=task)
+    try:
+        obs, _ = env.reset(seed=seed)
+        # One untimed call first: the first forward of a freshly loaded model pays one-off costs
+        # (allocator, lazy init) that are no part of a control step.
+        policy.reset()
+        postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
+        policy.reset()
+        times_ms, done = [], False
+        while not done:
+            start = time.perf_counter()
+            action = postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
+            times_ms.append((time.perf_counter() - start) * 1e3)
+            obs, _, terminated, truncated, _ = env.step(action[0].numpy())
+            done = terminated or truncated
+    finally:
+        env.close()
+        torch.set_num_threads(threads)
+    ordered = sorted(times_ms)
+    return PolicyProfile(
+        policy=policy_name,
+        parameters=sum(p.numel() for p in policy.parameters()),
+        latency_p50_ms=statistics.median(ordered),
+        latency_p99_ms=ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
+        latency_mean_ms=statistics.fmean(ordered),
+        steps_timed=len(ordered),
+    )
+
+
+def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, seed: int, path: Path) -> PolicyProfile:
+    """`profile_checkpoint`, kept in `path` so a resumed reproduction does not time it again."""
+    if path.exists():
+        cached = json.loads(path.read_text())
+        if cached.get("checkpoint") == str(checkpoint):
+            return PolicyProfile(**cached["profile"])
+    profile = profile_checkpoint(checkpoint, policy_name, robot, task, seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"checkpoint": str(checkpoint), "task": task, "seed": seed,
+                                "threads": LATENCY_THREADS, "profile": asdict(profile)}, indent=2))
+    return profile
+
+
+def comparison_rows(results: list[ConditionResult], profiles: dict[str, PolicyProfile],
+                    train_s: dict[str, float | None]) -> list[dict]:
+    """One row per policy (in the order of `profiles`): its profile, training time and per-condition outcomes."""
+    rows = []
+    for name, profile in profiles.items():
+        mine = [r for r in results if r.policy == name]
+        rows.append(asdict(profile) | {
+            "train_s": train_s.get(name),
+            "conditions": {r.task: r.counts() | {"trials": r.trials, "both_reached": sum(r.both_reached)} for r in mine},
+            "success_total": sum(r.counts()["success"] for r in mine),
+            "trials_total": sum(r.trials for r in mine),
+        })
+    return rows
+
+
+def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) -> str:
+    """Markdown: parameters, training time, latency, then success (and the robot's failure classes) per condition."""
+    names = OUTCOMES[robot]
+    header = ["policy", "parameters", "training time", "latency p50 / p99 / mean (ms)",
+              *[f"{task} ({' / '.join(names)})" for task in tasks], "success, all conditions"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        train = "n/a" if row["train_s"] is None else f"{row['train_s'] / 60:.0f} min"
+        cells = [row["policy"], f"{row['parameters'] / 1e6:.2f}M", train,
+                 f"{row['latency_p50_ms']:.2f} / {row['latency_p99_ms']:.2f} / {row['latency_mean_ms']:.2f}"]
+        for task in tasks:
+            counts = row["conditions"].get(task)
+            cells.append(" / ".join(str(counts[n]) for n in names) + f" of {counts['trials']}" if counts else "n/a")
+        cells.append(f"{row['success_total']}/{row['trials_total']}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def comparison_chart(robot: str, rows: list[dict], tasks: tuple[str, ...]):
+    """RGB image: success rate per condition, one bar per policy."""
+    from lerobot_hdpl.experiments.plots import PALETTE, grouped_bars
+
+    series = []
+    for i, row in enumerate(rows):
+        rates = [row["conditions"][t]["success"] / row["conditions"][t]["trials"] if t in row["conditions"] else 0.0
+                 for t in tasks]
+        series.append((row["policy"], rates, PALETTE[i % len(PALETTE)]))
+    return grouped_bars(list(tasks), series, f"{robot}: success rate per condition")
+
+
+def write_comparison(robot: str, rows: list[dict], tasks: tuple[str, ...], out_dir: Path) -> tuple[Path, Path, Path]:
+    """Write `comparison_<robot>.md`, `.json` and `.png` (success per condition) under out_dir."""
+    from lerobot_hdpl.experiments.plots import save_png
+
+    md_path, json_path = out_dir / f"comparison_{robot}.md", out_dir / f"comparison_{robot}.json"
+    png_path = out_dir / f"comparison_{robot}.png"
+    md_path.write_text(comparison_markdown(robot, rows, tasks))
+    json_path.write_text(json.dumps({"robot": robot, "latency_threads": LATENCY_THREADS, "rows": rows}, indent=2))
+    save_png(png_path, comparison_chart(robot, rows, tasks))
+    return md_path, json_path, png_path
