@@ -9,13 +9,13 @@ import pytest
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS
 from lerobot_hdpl.experiments.comparison import (
+    OUTCOME_COLOURS,
     PolicyProfile,
     comparison_chart,
     comparison_markdown,
     comparison_rows,
     write_comparison,
 )
-from lerobot_hdpl.experiments.plots import PALETTE
 from lerobot_hdpl.experiments.tables import TEST_TASKS, ConditionResult
 
 
@@ -48,23 +48,22 @@ def test_rows_join_each_policys_profile_training_time_and_outcomes_per_condition
     md_path, json_path, png_path = write_comparison("airec", rows, TEST_TASKS["airec"], tmp_path)
     assert md_path.read_text() == table
     assert json.loads(json_path.read_text())["rows"][0]["parameters"] == 84_514
-    assert cv2.imread(str(png_path)).shape == (320, 640, 3)
+    assert cv2.imread(str(png_path)).shape == (340, 720, 3)
 
 
-def test_chart_bar_heights_follow_the_success_rates():
+def test_chart_bars_are_split_into_the_outcome_classes_in_proportion():
     rows = [
-        {"policy": "a", "conditions": {"x": {"success": 4, "trials": 4}, "y": {"success": 1, "trials": 4}}},
-        {"policy": "b", "conditions": {"x": {"success": 0, "trials": 4}}},  # no row for y: drawn as 0
+        {"policy": "act", "conditions": {"x": {"success": 2, "fall": 1, "fail": 1, "trials": 4}}},
+        {"policy": "diffusion", "conditions": {}},  # no row for x: no bar
     ]
-    image = comparison_chart("airec", rows, ("x", "y"))
-    plot = image[:, :-150]  # the legend's swatches sit right of the plot
-    heights = []
-    for colour in PALETTE[:2]:
-        columns = np.all(plot == np.array(colour, np.uint8), axis=-1).sum(0)
-        heights.append(sorted(set(columns[columns > 0].tolist())))
-    full, quarter = heights[0][-1], heights[0][0]
-    assert abs(quarter - full / 4) <= 1  # a's bars: 4/4 on x, 1/4 on y
-    assert heights[1] == []  # b never succeeded: no bar at all
+    image = comparison_chart("airec", rows, ("x",))
+    plot = image[:, :-190]  # the legend's swatches sit right of the plot
+    is_success = np.all(plot == np.array(OUTCOME_COLOURS[0], np.uint8), axis=-1)
+    bar_column = plot[:, int(is_success.sum(0).argmax())]  # one pixel column through the bar
+    heights = {name: int(np.all(bar_column == np.array(colour, np.uint8), axis=-1).sum())
+               for name, colour in zip(("success", "fall", "fail"), OUTCOME_COLOURS)}
+    assert abs(heights["success"] - 2 * heights["fall"]) <= 1 and abs(heights["fall"] - heights["fail"]) <= 1
+    assert heights["fall"] > 10
 
 
 def test_baselines_train_offline_with_a_10_hz_chunk_and_their_own_budget():

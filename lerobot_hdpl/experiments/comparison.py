@@ -125,16 +125,21 @@ def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) ->
     return "\n".join(lines) + "\n"
 
 
-def comparison_chart(robot: str, rows: list[dict], tasks: tuple[str, ...]):
-    """RGB image: success rate per condition, one bar per policy."""
-    from lerobot_hdpl.experiments.plots import PALETTE, grouped_bars
+# Outcome colours of the chart, in each robot's OUTCOMES order: success, the robot's failure
+# class (force error / fall), plain fail.
+OUTCOME_COLOURS = ((44, 160, 44), (255, 127, 14), (190, 190, 190))
 
-    series = []
-    for i, row in enumerate(rows):
-        rates = [row["conditions"][t]["success"] / row["conditions"][t]["trials"] if t in row["conditions"] else 0.0
-                 for t in tasks]
-        series.append((row["policy"], rates, PALETTE[i % len(PALETTE)]))
-    return grouped_bars(list(tasks), series, f"{robot}: success rate per condition")
+
+def comparison_chart(robot: str, rows: list[dict], tasks: tuple[str, ...]):
+    """RGB image: per condition one bar per policy, split into its outcome classes."""
+    from lerobot_hdpl.experiments.plots import stacked_bars
+
+    names = OUTCOMES[robot]
+    fractions = [[[row["conditions"][task][n] / row["conditions"][task]["trials"] for n in names]
+                  if task in row["conditions"] else [0.0] * len(names) for row in rows] for task in tasks]
+    bars = [(row["policy"][0].upper(), row["policy"]) for row in rows]
+    return stacked_bars(list(tasks), bars, fractions, list(zip(names, OUTCOME_COLOURS, strict=True)),
+                        f"{robot}: outcomes per condition and policy")
 
 
 def write_comparison(robot: str, rows: list[dict], tasks: tuple[str, ...], out_dir: Path) -> tuple[Path, Path, Path]:

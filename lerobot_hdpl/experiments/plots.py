@@ -85,32 +85,39 @@ def trajectory_plot(groups: list[tuple[list[np.ndarray], str, tuple]], title: st
     return img[:, :, ::-1].copy()
 
 
-def grouped_bars(categories: list[str], series: list[tuple[str, list[float], tuple]], title: str,
-                 size: tuple[int, int] = (320, 640), ymax: float = 1.0) -> np.ndarray:
-    """Grouped bar chart: one group per category, one bar per series (label, value per category, rgb)."""
+def stacked_bars(categories: list[str], bars: list[tuple[str, str]], fractions: list[list[list[float]]],
+                 segments: list[tuple[str, tuple]], title: str, size: tuple[int, int] = (340, 720)) -> np.ndarray:
+    """Grouped, stacked bars: per category one bar per (short tag, name) in `bars`, split into the
+    `segments` (label, rgb) by `fractions[category][bar]` (summing to at most 1), bottom up."""
     h, w = size
     img = np.full((h, w, 3), 255, np.uint8)
-    left, right, top, bottom = 44, 150, 30, 40
+    left, right, top, bottom = 44, 190, 30, 46
     plot_w, plot_h = w - left - right, h - top - bottom
     cv2.rectangle(img, (left, top), (left + plot_w, top + plot_h), GREY, 1)
     for frac in (0.0, 0.5, 1.0):
-        py = int(top + (1 - frac) * plot_h)
-        text(img, f"{frac * ymax:.1f}", (6, py + 4), 0.35)
+        text(img, f"{frac:.1f}", (6, int(top + (1 - frac) * plot_h) + 4), 0.35)
     text(img, title, (left, 20), 0.5)
     group_w = plot_w / max(1, len(categories))
-    bar_w = group_w * 0.8 / max(1, len(series))
+    bar_w = group_w * 0.8 / max(1, len(bars))
     for c, category in enumerate(categories):
         x0 = left + c * group_w + group_w * 0.1
-        text(img, category, (int(x0), h - bottom + 16), 0.38)
-        for s, (_, values, color) in enumerate(series):
-            bar_h = int(round(min(max(values[c], 0.0), ymax) / ymax * plot_h))
-            if bar_h > 0:
-                bx = int(x0 + s * bar_w)
-                cv2.rectangle(img, (bx, top + plot_h - bar_h), (int(bx + bar_w) - 2, top + plot_h), color[::-1], -1)
-    for s, (label, _, color) in enumerate(series):
-        ly = top + 14 + 16 * s
-        cv2.rectangle(img, (w - right + 8, ly - 9), (w - right + 20, ly + 1), color[::-1], -1)
-        text(img, label, (w - right + 26, ly), 0.38)
+        text(img, category, (int(x0), h - 10), 0.4)
+        for b, (tag, _) in enumerate(bars):
+            bx0, bx1 = int(x0 + b * bar_w), int(x0 + (b + 1) * bar_w) - 2
+            text(img, tag, (bx0 + max(0, (bx1 - bx0) // 2 - 4), top + plot_h + 16), 0.38)
+            base = 0
+            for fraction, (_, color) in zip(fractions[c][b], segments, strict=True):
+                height = int(round(min(max(fraction, 0.0), 1.0) * plot_h))
+                if height > 0:
+                    y1 = top + plot_h - base
+                    cv2.rectangle(img, (bx0, y1 - height), (bx1, y1 - 1), color[::-1], -1)
+                base += height
+    legend = [(f"{tag}: {name}", None) for tag, name in bars] + [(label, color) for label, color in segments]
+    for k, (label, color) in enumerate(legend):
+        ly = top + 14 + 16 * k
+        if color is not None:
+            cv2.rectangle(img, (w - right + 8, ly - 9), (w - right + 20, ly + 1), color[::-1], -1)
+        text(img, label, (w - right + (26 if color is not None else 8), ly), 0.38)
     return img[:, :, ::-1].copy()  # BGR drawing -> RGB image
 
 
