@@ -14,8 +14,8 @@ states, attention points and predictions are kept:
 - fig8_hier_vs_single.png (with --baseline): PCA of the internal states of both models on the
   untaught test condition.
 
-Unlike `reproduce`, this module runs the policy in-process, because it reads the policy's
-internal states, which no LeRobot command exposes.
+Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
+it reads the policy's internal states, which no LeRobot command exposes.
 """
 
 from __future__ import annotations
@@ -24,16 +24,14 @@ import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
-import torch
 
+from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
 FIGURE_TASKS = {"tomm": ("box_26cm", "box_32cm", "box_22cm"), "airec": ("fabric", "cardboard", "blue", "white", "untrained")}
-GYM_IDS = {"tomm": "lerobot_hdpl/TommBoxLift-v0", "airec": "lerobot_hdpl/AirecBoxLift-v0"}
 
 
 @dataclass
@@ -51,43 +49,21 @@ class Rollout:
     trace: dict[str, np.ndarray]  # (T, ...) per key
 
 
-def load_policy(path: Path, record_trace: bool = True):
-    """A trained checkpoint and its processors, as lerobot-eval builds them (a SARNN one keeping its trace)."""
-    from lerobot.configs.policies import PreTrainedConfig
-    from lerobot.policies.factory import get_policy_class, make_pre_post_processors
-
-    config = PreTrainedConfig.from_pretrained(path)
-    config.device = "cpu"
-    policy = get_policy_class(config.type).from_pretrained(path, config=config)
-    policy.eval()
-    if record_trace:
-        policy.record_trace = True
-    preprocessor, postprocessor = make_pre_post_processors(config, pretrained_path=str(path),
-                                                           preprocessor_overrides={"device_processor": {"device": "cpu"}})
-    return policy, preprocessor, postprocessor
-
-
-@torch.no_grad()
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
-    from lerobot.envs.utils import preprocess_observation
+    """One closed-loop episode of a SARNN policy, keeping its internal states at every step."""
     from lerobot.utils.constants import OBS_STATE
 
-    env = gym.make(GYM_IDS[robot], task=task)
-    obs, info = env.reset(seed=seed)
-    policy.reset()
     lefts, rights, measured = [], [], []
-    done = False
-    while not done:
-        batch = preprocessor(preprocess_observation(obs))
+
+    def keep(obs: dict, batch: dict, _seconds: float) -> None:
         lefts.append(obs["pixels"]["left"])
         rights.append(obs["pixels"]["right"])
         measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
-        action = postprocessor(policy.select_action(batch))
-        obs, _, terminated, truncated, info = env.step(action[0].numpy())
-        done = terminated or truncated
-    env.close()
+
+    policy.record_trace = True  # cleared by the episode's reset, appended to by every select_action
+    info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
-    return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), list(env.unwrapped.state_names),
+    return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
                    np.stack(measured), trace["state_pred"], trace)
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import statistics
-import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -39,34 +38,18 @@ class PolicyProfile:
     """Control steps in the timed episode."""
 
 
-@torch.no_grad()
 def profile_checkpoint(checkpoint: Path, policy_name: str, robot: str, task: str, seed: int) -> PolicyProfile:
     """Run one closed-loop episode of the checkpoint in the sim, timing each control step."""
-    import gymnasium as gym
-    from lerobot.envs.utils import preprocess_observation
+    from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 
-    from lerobot_hdpl.figures import GYM_IDS, load_policy
-
-    policy, preprocessor, postprocessor = load_policy(checkpoint, record_trace=False)
+    policy, preprocessor, postprocessor = load_policy(checkpoint)
+    times_ms: list[float] = []
     threads = torch.get_num_threads()
     torch.set_num_threads(LATENCY_THREADS)
-    env = gym.make(GYM_IDS[robot], task=task)
     try:
-        obs, _ = env.reset(seed=seed)
-        # One untimed call first: the first forward of a freshly loaded model pays one-off costs
-        # (allocator, lazy init) that are no part of a control step.
-        policy.reset()
-        postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
-        policy.reset()
-        times_ms, done = [], False
-        while not done:
-            start = time.perf_counter()
-            action = postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
-            times_ms.append((time.perf_counter() - start) * 1e3)
-            obs, _, terminated, truncated, _ = env.step(action[0].numpy())
-            done = terminated or truncated
+        run_episode(policy, preprocessor, postprocessor, robot, task, seed, warm_up=True,
+                    on_step=lambda _obs, _batch, seconds: times_ms.append(seconds * 1e3))
     finally:
-        env.close()
         torch.set_num_threads(threads)
     ordered = sorted(times_ms)
     return PolicyProfile(

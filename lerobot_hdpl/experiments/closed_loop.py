@@ -1,0 +1,67 @@
+"""A trained checkpoint run in closed loop in the sim, in-process, as `lerobot-eval` runs it.
+
+LeRobot's observation conversion and the checkpoint's own pre/post processors, one episode at a
+time. `lerobot-hdpl figures` reads the policy's internal states along the episode and the
+comparison times its control steps; neither is something a LeRobot command exposes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import gymnasium as gym
+import torch
+
+GYM_IDS = {"tomm": "lerobot_hdpl/TommBoxLift-v0", "airec": "lerobot_hdpl/AirecBoxLift-v0"}
+
+StepHook = Callable[[dict, dict, float], None]
+"""Called after each control step with (env observation, pre-processed batch, seconds the step took)."""
+
+
+def load_policy(path: Path):
+    """A trained checkpoint and its processors, as lerobot-eval builds them."""
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+
+    config = PreTrainedConfig.from_pretrained(path)
+    config.device = "cpu"
+    policy = get_policy_class(config.type).from_pretrained(path, config=config)
+    policy.eval()
+    preprocessor, postprocessor = make_pre_post_processors(config, pretrained_path=str(path),
+                                                           preprocessor_overrides={"device_processor": {"device": "cpu"}})
+    return policy, preprocessor, postprocessor
+
+
+@torch.no_grad()
+def run_episode(policy, preprocessor, postprocessor, robot: str, task: str, seed: int,
+                on_step: StepHook | None = None, warm_up: bool = False) -> tuple[dict, list[str]]:
+    """One episode from `env.reset(seed)`; returns the env's last info and its state names.
+
+    A control step is pre-processor, `select_action` and post-processor, the part a robot's loop
+    waits for; `warm_up` makes one untimed call first (a freshly loaded model's first forward pays
+    one-off allocation costs) and resets the policy after it.
+    """
+    from lerobot.envs.utils import preprocess_observation
+
+    env = gym.make(GYM_IDS[robot], task=task)
+    try:
+        obs, info = env.reset(seed=seed)
+        if warm_up:
+            policy.reset()
+            postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
+        policy.reset()
+        done = False
+        while not done:
+            start = time.perf_counter()
+            batch = preprocessor(preprocess_observation(obs))
+            action = postprocessor(policy.select_action(batch))
+            elapsed = time.perf_counter() - start
+            if on_step is not None:
+                on_step(obs, batch, elapsed)
+            obs, _, terminated, truncated, info = env.step(action[0].numpy())
+            done = terminated or truncated
+        return info, list(env.unwrapped.state_names)
+    finally:
+        env.close()
