@@ -19,24 +19,18 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import time
 from pathlib import Path
 
 import torch
 
+from lerobot_hdpl.experiments.comparison import latency_summary
 from lerobot_hdpl.policies.sarnn.core import SIDES, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch, step_batch
 
 
 def _percentiles(times_s: list[float]) -> dict:
-    ms = sorted(t * 1e3 for t in times_s)
-    return {
-        "p50_ms": statistics.median(ms),
-        "p99_ms": ms[min(len(ms) - 1, int(round(0.99 * (len(ms) - 1))))],
-        "mean_ms": statistics.fmean(ms),
-        "n": len(ms),
-    }
+    return latency_summary([t * 1e3 for t in times_s])
 
 
 def _time_episode(fn, frames: list[dict], warmup: int) -> list[float]:

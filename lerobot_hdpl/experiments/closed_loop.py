@@ -14,7 +14,10 @@ from pathlib import Path
 import gymnasium as gym
 import torch
 
-GYM_IDS = {"tomm": "lerobot_hdpl/TommBoxLift-v0", "airec": "lerobot_hdpl/AirecBoxLift-v0"}
+from lerobot_hdpl.envs.configs import AirecEnv, TommEnv
+
+# The ids the env types `tomm` / `airec` make, stated once in their configs.
+GYM_IDS = {"tomm": TommEnv.GYM_ID, "airec": AirecEnv.GYM_ID}
 
 StepHook = Callable[[dict, dict, float], None]
 """Called after each control step with (env observation, pre-processed batch, seconds the step took)."""

@@ -51,15 +51,26 @@ def profile_checkpoint(checkpoint: Path, policy_name: str, robot: str, task: str
                     on_step=lambda _obs, _batch, seconds: times_ms.append(seconds * 1e3))
     finally:
         torch.set_num_threads(threads)
-    ordered = sorted(times_ms)
+    summary = latency_summary(times_ms)
     return PolicyProfile(
         policy=policy_name,
         parameters=sum(p.numel() for p in policy.parameters()),
-        latency_p50_ms=statistics.median(ordered),
-        latency_p99_ms=ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
-        latency_mean_ms=statistics.fmean(ordered),
-        steps_timed=len(ordered),
+        latency_p50_ms=summary["p50_ms"],
+        latency_p99_ms=summary["p99_ms"],
+        latency_mean_ms=summary["mean_ms"],
+        steps_timed=summary["n"],
     )
+
+
+def latency_summary(times_ms: list[float]) -> dict:
+    """p50 / p99 / mean (ms) and count of per-step times, as the comparison and the benchmarks report them."""
+    ordered = sorted(times_ms)
+    return {
+        "p50_ms": statistics.median(ordered),
+        "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
+        "mean_ms": statistics.fmean(ordered),
+        "n": len(ordered),
+    }
 
 
 def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, seed: int, path: Path) -> PolicyProfile:
@@ -126,7 +137,7 @@ def comparison_chart(robot: str, rows: list[dict], tasks: tuple[str, ...]):
 
 
 def write_comparison(robot: str, rows: list[dict], tasks: tuple[str, ...], out_dir: Path) -> tuple[Path, Path, Path]:
-    """Write `comparison_<robot>.md`, `.json` and `.png` (success per condition) under out_dir."""
+    """Write `comparison_<robot>.md`, `.json` and `.png` (outcomes per condition) under out_dir."""
     from lerobot_hdpl.experiments.plots import save_png
 
     md_path, json_path = out_dir / f"comparison_{robot}.md", out_dir / f"comparison_{robot}.json"
