@@ -76,5 +76,8 @@ def test_baselines_train_offline_with_a_10_hz_chunk_and_their_own_budget():
     assert "--policy.chunk_size=20" in act and "--policy.num_inference_steps=10" in diffusion
     assert set(BASELINE_POLICIES) == {"act", "diffusion"}
     assert budget.baseline_batch_size == 8 and BUDGETS["quick"].baseline_steps < budget.baseline_steps
+    # The reported budget keeps LeRobot's architectures; only the smoke test shrinks them.
+    assert not any("dim_model" in f or "[32,64,128]" in f for f in act + diffusion)
+    assert "--policy.dim_model=64" in baseline_train_arguments("act", BUDGETS["quick"])
     with pytest.raises(ValueError, match="unknown baseline policy 'vqbet'"):
         baseline_train_arguments("vqbet", budget)

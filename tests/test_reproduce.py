@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lerobot_hdpl.experiments.pipeline import read_outcomes
+from lerobot_hdpl.experiments.pipeline import prune_superseded_checkpoints, read_outcomes
 
 CLI = str(Path(sys.executable).parent / "lerobot-hdpl")
 
@@ -78,6 +78,11 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
                                 / "train_config.json").read_text())
         assert (train_cfg["steps"], train_cfg["batch_size"], train_cfg["policy"][key]) == (4, 8, value)
         assert train_cfg["policy"]["pretrained_backbone_weights"] is None  # nothing downloaded
+        # A finished run keeps only the checkpoint it is evaluated from (each save is hundreds of MB).
+        saved = sorted(c.name for c in (out / "tomm" / "train" / baseline / "checkpoints").iterdir())
+        assert saved == ["000004", "last"]
+    assert json.loads((out / "tomm" / "train" / "act" / "checkpoints" / "last" / "pretrained_model"
+                       / "config.json").read_text())["dim_model"] == 64  # the smoke test's toy size
     comparison = json.loads((out / "tomm" / "comparison_tomm.json").read_text())["rows"]
     assert [r["policy"] for r in comparison] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
     table1 = {r["policy"]: r["counts"] for r in json.loads((out / "tomm" / "table1_tomm.json").read_text())}
@@ -111,6 +116,17 @@ def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp
         read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=2)
     with pytest.raises(RuntimeError, match="logged 2 finished episodes, expected 3"):
         read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=3)
+
+
+def test_a_finished_run_keeps_only_the_checkpoint_last_points_to(tmp_path):
+    checkpoints = tmp_path / "checkpoints"
+    for step in ("000002", "000004", "000006"):
+        (checkpoints / step / "pretrained_model").mkdir(parents=True)
+    (checkpoints / "last").symlink_to("000004")  # e.g. a resumed run whose last save was step 4
+    deleted = prune_superseded_checkpoints(tmp_path)
+    assert sorted(p.name for p in deleted) == ["000002", "000006"]
+    assert sorted(p.name for p in checkpoints.iterdir()) == ["000004", "last"]
+    assert (checkpoints / "last" / "pretrained_model").is_dir()
 
 
 def test_pca_finds_the_direction_of_largest_variance():

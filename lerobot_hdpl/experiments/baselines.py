@@ -36,10 +36,30 @@ BASELINE_FLAGS: dict[str, tuple[str, ...]] = {
     ),
 }
 
+# Toy sizes for the smoke test (`Budget.baseline_toy_size`): the ResNet-18 stays (ACT and Diffusion
+# take only torchvision ResNets), the rest shrinks, so one checkpoint with its Adam state is ~130 MB
+# instead of ~620 MB (ACT) and ~490 MB (Diffusion). Not a configuration to report results from.
+TOY_SIZE_FLAGS: dict[str, tuple[str, ...]] = {
+    "act": (
+        "--policy.dim_model=64",
+        "--policy.n_heads=2",
+        "--policy.dim_feedforward=128",
+        "--policy.n_encoder_layers=1",
+        "--policy.n_vae_encoder_layers=1",
+        "--policy.latent_dim=8",
+    ),
+    "diffusion": (
+        "--policy.use_separate_rgb_encoder_per_camera=false",  # one ResNet for both cameras
+        "--policy.down_dims=[32,64,128]",
+        "--policy.diffusion_step_embed_dim=32",
+    ),
+}
+
 
 def baseline_train_arguments(policy: str, budget: Budget) -> list[str]:
     """lerobot-train flags of a baseline: its changes from LeRobot's defaults, the local dataset offline."""
     if policy not in BASELINE_FLAGS:
         raise ValueError(f"unknown baseline policy {policy!r}; expected one of {BASELINE_POLICIES}")
-    return [*BASELINE_FLAGS[policy], "--dataset.revision=main",
+    toy_size = TOY_SIZE_FLAGS[policy] if budget.baseline_toy_size else ()
+    return [*BASELINE_FLAGS[policy], *toy_size, "--dataset.revision=main",
             f"--log_freq={max(1, min(100, budget.baseline_steps // 10))}"]

@@ -31,6 +31,8 @@ class Budget:
     """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
     baseline_batch_size: int = 8
     """Frames (each with its action chunk) per baseline step: LeRobot's default batch size."""
+    baseline_toy_size: bool = False
+    """Shrink ACT's transformer and Diffusion's U-Net to toy size (the smoke test's disk and time)."""
 
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
@@ -55,5 +57,6 @@ BUDGETS = {
     # The README's main job: a few minutes of training, enough to see the pipeline work end to end.
     "demo": Budget("demo", steps=100, batch_size=2, trials=10, episodes=None, baseline_steps=300, **CPU_RECIPE),
     # A smoke test of the whole pipeline (used by the test suite); its numbers are not results.
-    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4, baseline_steps=4, **CPU_RECIPE),
+    "quick": Budget("quick", steps=4, batch_size=2, trials=2, episodes=4, baseline_steps=4,
+                    baseline_toy_size=True, **CPU_RECIPE),
 }

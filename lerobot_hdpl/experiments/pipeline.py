@@ -88,10 +88,11 @@ def train(
     """Train one policy with `lerobot-train`; returns the final `pretrained_model` folder.
 
     A finished run (its done marker present) is not redone; an interrupted one resumes from
-    its last checkpoint with `--resume=true`.
+    its last checkpoint with `--resume=true`. A finished run keeps only its last checkpoint.
     """
     pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
     if (output_dir / DONE_MARKER).exists() and pretrained.exists():
+        prune_superseded_checkpoints(output_dir)
         return pretrained
     if pretrained.exists():
         cmd = [console_script("lerobot-train"), f"--config_path={pretrained / 'train_config.json'}", "--resume=true"]
@@ -120,7 +121,23 @@ def train(
     run_logged(cmd, output_dir.parent / f"{output_dir.name}.{log_name}", quiet=quiet, echo_prefix=echo_prefix,
                threads=threads)
     (output_dir / DONE_MARKER).write_text(json.dumps({"policy": policy_type, "steps": steps, "seed": seed}))
+    prune_superseded_checkpoints(output_dir)
     return pretrained
+
+
+def prune_superseded_checkpoints(output_dir: Path) -> list[Path]:
+    """Delete a finished run's intermediate checkpoints, keeping the one `last` points to.
+
+    The intermediate saves exist so that an interrupted run can resume; once the run is done they
+    are dead weight, and for the baselines a heavy one: model plus Adam state is ~620 MB per ACT
+    save and ~490 MB per Diffusion save, four saves a run. Returns what was deleted.
+    """
+    checkpoints = output_dir / "checkpoints"
+    last = (checkpoints / "last").resolve()
+    superseded = [c for c in sorted(checkpoints.iterdir()) if c.name != "last" and c.resolve() != last]
+    for checkpoint in superseded:
+        shutil.rmtree(checkpoint)
+    return superseded
 
 
 def evaluate(
