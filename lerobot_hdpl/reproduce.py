@@ -108,7 +108,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
                            steps=steps, batch_size=batch_size, seed=seed, quiet=quiet, extra_args=extra_args,
-                           echo_prefix=policy if jobs > 1 else None, threads=threads)
+                           echo_prefix=policy if jobs > 1 else None, threads=threads,
+                           # A baseline save is hundreds of MB; a SARNN one is ~1 MB, and its
+                           # intermediate checkpoints give closed-loop learning curves.
+                           keep_only_last=policy in BASELINE_POLICIES)
         timed(f"train_{policy}_s", done_before, start)
         return checkpoint
 

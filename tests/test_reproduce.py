@@ -81,6 +81,8 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
         # A finished run keeps only the checkpoint it is evaluated from (each save is hundreds of MB).
         saved = sorted(c.name for c in (out / "tomm" / "train" / baseline / "checkpoints").iterdir())
         assert saved == ["000004", "last"]
+    sarnn_saves = sorted(c.name for c in (out / "tomm" / "train" / "single_sarnn" / "checkpoints").iterdir())
+    assert sarnn_saves == ["000001", "000002", "000003", "000004", "last"]  # small: all kept
     assert json.loads((out / "tomm" / "train" / "act" / "checkpoints" / "last" / "pretrained_model"
                        / "config.json").read_text())["dim_model"] == 64  # the smoke test's toy size
     comparison = json.loads((out / "tomm" / "comparison_tomm.json").read_text())["rows"]

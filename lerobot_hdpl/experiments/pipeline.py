@@ -84,15 +84,18 @@ def train(
     quiet: bool = False,
     echo_prefix: str | None = None,
     threads: int | None = None,
+    keep_only_last: bool = False,
 ) -> Path:
     """Train one policy with `lerobot-train`; returns the final `pretrained_model` folder.
 
     A finished run (its done marker present) is not redone; an interrupted one resumes from
-    its last checkpoint with `--resume=true`. A finished run keeps only its last checkpoint.
+    its last checkpoint with `--resume=true`. With `keep_only_last`, a finished run deletes its
+    intermediate checkpoints.
     """
     pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
     if (output_dir / DONE_MARKER).exists() and pretrained.exists():
-        prune_superseded_checkpoints(output_dir)
+        if keep_only_last:
+            prune_superseded_checkpoints(output_dir)
         return pretrained
     if pretrained.exists():
         cmd = [console_script("lerobot-train"), f"--config_path={pretrained / 'train_config.json'}", "--resume=true"]
@@ -121,7 +124,8 @@ def train(
     run_logged(cmd, output_dir.parent / f"{output_dir.name}.{log_name}", quiet=quiet, echo_prefix=echo_prefix,
                threads=threads)
     (output_dir / DONE_MARKER).write_text(json.dumps({"policy": policy_type, "steps": steps, "seed": seed}))
-    prune_superseded_checkpoints(output_dir)
+    if keep_only_last:
+        prune_superseded_checkpoints(output_dir)
     return pretrained
 
 
