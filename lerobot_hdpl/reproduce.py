@@ -9,9 +9,11 @@
 3. evaluates each through the installed `lerobot-eval` on every test condition of the paper,
 4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`, and the
    comparison of all policies run so far (parameters, training time, latency, success),
-5. draws Figs. 5-8 from the two SARNN checkpoints (`lerobot-hdpl figures`).
+5. draws Figs. 5-8 from the two SARNN checkpoints (`lerobot-hdpl figures`),
+6. with `--learning-curve`, evaluates every saved SARNN checkpoint the same way (success vs steps).
 
-Every step is resumable: a finished dataset, training or evaluation is not redone.
+Every step is resumable: a finished dataset, training or evaluation is not redone. Asking a finished
+folder for more training steps continues its runs, and redoes what was made from the older saves.
 """
 
 from __future__ import annotations
@@ -28,7 +30,17 @@ from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
 from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows, write_comparison
-from lerobot_hdpl.experiments.pipeline import DONE_MARKER, console_script, evaluate, run_logged, train
+from lerobot_hdpl.experiments.learning_curve import evaluate_curve, write_learning_curve
+from lerobot_hdpl.experiments.pipeline import (
+    DONE_MARKER,
+    checkpoint_id,
+    console_script,
+    evaluate,
+    evaluation_finished,
+    run_logged,
+    train,
+    training_finished,
+)
 from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, UNTAUGHT_TASK, ConditionResult, markdown_table, write_tables
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
@@ -44,7 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, default=None, help=f"evaluation episodes per condition (default {PAPER_TRIALS}, as the paper)")
     parser.add_argument("--quick", action="store_true", help="toy-scale smoke test of the whole pipeline (numbers are not results)")
     parser.add_argument("--budget", choices=sorted(BUDGETS), default=None, help="training/eval budget preset (default: full, or quick with --quick)")
-    parser.add_argument("--steps", type=int, default=None, help="override the budget's lerobot-train steps per SARNN policy")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="override the budget's lerobot-train steps per SARNN policy (more than a finished run "
+                             "in --out has continues it, at its schedule's final learning rate; its evaluations are redone)")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -52,6 +66,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("outputs/reproduce"), help="output folder (datasets, runs, tables)")
     parser.add_argument("--eval-batch-size", type=int, default=1, help="parallel envs in lerobot-eval")
     parser.add_argument("--quiet", action="store_true", help="do not stream lerobot-train / lerobot-eval output")
+    parser.add_argument("--learning-curve", action="store_true",
+                        help="also evaluate every saved SARNN checkpoint the same way: learning_curve_<robot>.png/.json")
     parser.add_argument("--jobs", type=int, default=None,
                         help="policies trained at once, the cores split between them (default: one per core, "
                              "at most one per policy)")
@@ -74,7 +90,8 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 
 
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
-              eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None) -> list[ConditionResult]:
+              eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
+              learning_curve: bool = False) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition)."""
     out = out / robot
     timings: dict[str, float] = {}
@@ -97,12 +114,19 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     jobs = max(1, min(len(policies), jobs or os.cpu_count() or 1))
     threads = max(1, (os.cpu_count() or 1) // jobs) if jobs > 1 else None
 
+    def budget_steps(policy: str) -> int:
+        return budget.baseline_steps if policy in BASELINE_POLICIES else budget.steps
+
     def train_policy(policy: str) -> Path:
-        start, done_before = time.perf_counter(), (out / "train" / policy / DONE_MARKER).exists()
+        start, done_before = time.perf_counter(), training_finished(out / "train" / policy, budget_steps(policy))
+        # A finished run asked for more steps continues: its time is what it took before plus now.
+        continued = not done_before and (out / "train" / policy / DONE_MARKER).exists()
+        earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
         if policy in BASELINE_POLICIES:
-            steps, batch_size, extra_args = budget.baseline_steps, budget.baseline_batch_size, baseline_train_arguments(policy, budget)
+            batch_size, extra_args = budget.baseline_batch_size, baseline_train_arguments(policy, budget)
         else:
-            steps, batch_size, extra_args = budget.steps, budget.batch_size, train_arguments(robot, budget)
+            batch_size, extra_args = budget.batch_size, train_arguments(robot, budget)
+        steps = budget_steps(policy)
         print(f"[reproduce] {robot}: training {policy} for {steps} steps (batch {batch_size})"
               + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else ""),
               flush=True)
@@ -112,7 +136,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                            # A baseline save is hundreds of MB; a SARNN one is ~1 MB, and its
                            # intermediate checkpoints give closed-loop learning curves.
                            keep_only_last=policy in BASELINE_POLICIES)
-        timed(f"train_{policy}_s", done_before, start)
+        timed(f"train_{policy}_s", done_before, start - earlier_s)
         return checkpoint
 
     # Two small recurrent models on two cores train faster side by side, one thread each, than one
@@ -123,7 +147,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     results = []
     for policy in policies:
         for task in TEST_TASKS[robot]:
-            start, done_before = time.perf_counter(), (out / "eval" / policy / task / DONE_MARKER).exists()
+            start, done_before = time.perf_counter(), evaluation_finished(out / "eval" / policy / task, checkpoints[policy])
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed,
                               out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet)
@@ -132,19 +156,30 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     md_path, json_path = write_tables(results, out, TABLE_NAMES[robot])
+    if learning_curve:  # the SARNN runs keep every save; the baselines only their last
+        points = [point for policy in policies if policy in POLICIES
+                  for point in evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], budget.trials,
+                                              seed, out / "curve", results, quiet=quiet)]
+        print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, out)))}")
     print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
     profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], out)
     figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png"]
-    if set(POLICIES) <= set(checkpoints) and not all((out / "figures" / f).exists() for f in figure_files):
+    sources_path = out / "figures" / "checkpoints.json"
+    sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
+    # Figures drawn before this file existed count as current; a continued training redraws them.
+    drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else sources
+    figures_current = all((out / "figures" / f).exists() for f in figure_files) and drawn_from == sources
+    if set(POLICIES) <= set(checkpoints) and not figures_current:
         start = time.perf_counter()
         figure_episodes = 1 if budget.name == "quick" else 3
         run_logged([console_script("lerobot-hdpl"), "figures", "--robot", robot,
                     "--policy", str(checkpoints["hierarchical_sarnn"]), "--baseline", str(checkpoints["single_sarnn"]),
                     "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(out / "figures")],
                    out / "figures.log", quiet=quiet)
+        sources_path.write_text(json.dumps(sources, indent=2))
         timings["figures_s"] = time.perf_counter() - start
     elif "figures_s" in previous:
         timings["figures_s"] = previous["figures_s"]
@@ -163,5 +198,5 @@ def run(args: argparse.Namespace) -> int:
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
                                  baseline_steps=args.baseline_steps or budget.baseline_steps)
     reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
-              eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs)
+              eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve)
     return 0

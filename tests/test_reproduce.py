@@ -99,6 +99,23 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert run["policies"] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
     assert run["timings_s"]["train_single_sarnn_s"] == first_timings["train_single_sarnn_s"]
 
+    # More steps continue the finished SARNN runs: what came from the 4-step saves is redone from
+    # the 6-step ones, the baselines' results are kept, and the training time accumulates.
+    act_eval = out / "tomm" / "eval" / "act" / "box_22cm" / "eval.log"
+    act_stamp = act_eval.stat().st_mtime_ns
+    subprocess.run([*cmd, "--steps", "6"], check=True, timeout=600)
+    for policy in ("hierarchical_sarnn", "single_sarnn"):
+        last = (out / "tomm" / "train" / policy / "checkpoints" / "last").resolve()
+        assert last.name == "000006"
+        marker = json.loads((out / "tomm" / "eval" / policy / "box_22cm" / "hdpl_done.json").read_text())
+        assert marker["checkpoint_id"] == str(last / "pretrained_model")
+        assert json.loads((out / "tomm" / "eval" / policy / "profile.json").read_text())["checkpoint_id"] == marker["checkpoint_id"]
+    drawn_from = json.loads((out / "tomm" / "figures" / "checkpoints.json").read_text())
+    assert all("000006" in path for path in drawn_from.values())
+    assert act_eval.stat().st_mtime_ns == act_stamp
+    continued = json.loads((out / "tomm" / "run.json").read_text())["timings_s"]
+    assert continued["train_single_sarnn_s"] > first_timings["train_single_sarnn_s"]
+
 
 def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):
     records = [
@@ -129,6 +146,46 @@ def test_a_finished_run_keeps_only_the_checkpoint_last_points_to(tmp_path):
     assert sorted(p.name for p in deleted) == ["000002", "000006"]
     assert sorted(p.name for p in checkpoints.iterdir()) == ["000004", "last"]
     assert (checkpoints / "last" / "pretrained_model").is_dir()
+
+
+def test_a_finished_run_asked_for_more_steps_resumes_into_its_own_folder(tmp_path, monkeypatch):
+    import lerobot_hdpl.experiments.pipeline as pipeline
+
+    run = tmp_path / "moved" / "hierarchical_sarnn"  # e.g. a run copied from another folder
+    (run / "checkpoints" / "000004" / "pretrained_model").mkdir(parents=True)
+    (run / "checkpoints" / "last").symlink_to("000004")
+    (run / pipeline.DONE_MARKER).write_text(json.dumps({"steps": 4}))
+    commands = []
+    monkeypatch.setattr(pipeline, "run_logged", lambda cmd, log, **kw: commands.append(cmd))
+
+    pipeline.train("hierarchical_sarnn", "hdpl/tomm", tmp_path / "data", run, steps=4, batch_size=2, seed=0)
+    assert commands == []  # finished with the steps asked for: not redone
+    pipeline.train("hierarchical_sarnn", "hdpl/tomm", tmp_path / "data", run, steps=6, batch_size=2, seed=0)
+    (cmd,) = commands
+    assert "--resume=true" in cmd and "--steps=6" in cmd
+    assert f"--output_dir={run}" in cmd and f"--dataset.root={tmp_path / 'data'}" in cmd
+    assert json.loads((run / pipeline.DONE_MARKER).read_text())["steps"] == 6
+    assert pipeline.training_finished(run, 6) and not pipeline.training_finished(run, 8)
+
+
+def test_an_evaluation_of_an_earlier_save_is_stale(tmp_path):
+    from lerobot_hdpl.experiments.pipeline import DONE_MARKER, checkpoint_id, evaluation_finished
+
+    checkpoints = tmp_path / "train" / "checkpoints"
+    for step in ("000004", "000006"):
+        (checkpoints / step / "pretrained_model").mkdir(parents=True)
+    (checkpoints / "last").symlink_to("000004")
+    pretrained = checkpoints / "last" / "pretrained_model"
+    evaluation = tmp_path / "eval"
+    evaluation.mkdir()
+    assert not evaluation_finished(evaluation, pretrained)
+    (evaluation / DONE_MARKER).write_text(json.dumps({"checkpoint_id": checkpoint_id(pretrained)}))
+    assert evaluation_finished(evaluation, pretrained)
+    (checkpoints / "last").unlink()
+    (checkpoints / "last").symlink_to("000006")  # training continued
+    assert not evaluation_finished(evaluation, pretrained)
+    (evaluation / DONE_MARKER).write_text(json.dumps({"checkpoint": str(pretrained)}))  # before ids: kept
+    assert evaluation_finished(evaluation, pretrained)
 
 
 def test_pca_finds_the_direction_of_largest_variance():

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import torch
 
+from lerobot_hdpl.experiments.pipeline import checkpoint_id
 from lerobot_hdpl.experiments.tables import OUTCOMES, ConditionResult
 
 LATENCY_THREADS = 1
@@ -77,11 +78,13 @@ def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, se
     """`profile_checkpoint`, kept in `path` so a resumed reproduction does not time it again."""
     if path.exists():
         cached = json.loads(path.read_text())
-        if cached.get("checkpoint") == str(checkpoint):
+        same_save = cached.get("checkpoint_id", checkpoint_id(checkpoint)) == checkpoint_id(checkpoint)
+        if cached.get("checkpoint") == str(checkpoint) and same_save:
             return PolicyProfile(**cached["profile"])
     profile = profile_checkpoint(checkpoint, policy_name, robot, task, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"checkpoint": str(checkpoint), "task": task, "seed": seed,
+    path.write_text(json.dumps({"checkpoint": str(checkpoint), "checkpoint_id": checkpoint_id(checkpoint),
+                                "task": task, "seed": seed,
                                 "threads": LATENCY_THREADS, "profile": asdict(profile)}, indent=2))
     return profile
 

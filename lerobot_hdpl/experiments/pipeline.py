@@ -93,12 +93,17 @@ def train(
     intermediate checkpoints.
     """
     pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
-    if (output_dir / DONE_MARKER).exists() and pretrained.exists():
+    if training_finished(output_dir, steps):
         if keep_only_last:
             prune_superseded_checkpoints(output_dir)
         return pretrained
     if pretrained.exists():
-        cmd = [console_script("lerobot-train"), f"--config_path={pretrained / 'train_config.json'}", "--resume=true"]
+        # Interrupted, or finished with fewer steps than asked: continue it to `steps`. The resumed
+        # run keeps its config, so a finished cosine schedule stays at its final learning rate.
+        # The saved config names the folders it was trained in; a moved or copied run resumes into
+        # its own folder, from its own dataset, instead of writing into the old ones.
+        cmd = [console_script("lerobot-train"), f"--config_path={pretrained / 'train_config.json'}", "--resume=true",
+               f"--steps={steps}", f"--output_dir={output_dir}", f"--dataset.root={dataset_root}"]
     else:
         if output_dir.exists():
             shutil.rmtree(output_dir)  # an attempt that died before its first checkpoint
@@ -127,6 +132,19 @@ def train(
     if keep_only_last:
         prune_superseded_checkpoints(output_dir)
     return pretrained
+
+
+def training_finished(output_dir: Path, steps: int) -> bool:
+    """A run in `output_dir` finished with at least `steps` optimizer steps (so it is not redone)."""
+    marker = output_dir / DONE_MARKER
+    if not marker.exists() or not (output_dir / "checkpoints" / "last" / "pretrained_model").exists():
+        return False
+    return json.loads(marker.read_text()).get("steps", steps) >= steps
+
+
+def checkpoint_id(checkpoint: Path) -> str:
+    """Which save a `.../last/pretrained_model` path is now: results made from another are stale."""
+    return str(checkpoint.resolve())
 
 
 def prune_superseded_checkpoints(output_dir: Path) -> list[Path]:
@@ -160,7 +178,7 @@ def evaluate(
     A finished evaluation (its done marker present) is read back instead of being redone.
     """
     outcome_log = output_dir / "outcomes.jsonl"
-    if not (output_dir / DONE_MARKER).exists():
+    if not evaluation_finished(output_dir, checkpoint):
         if output_dir.exists():
             shutil.rmtree(output_dir)
         output_dir.mkdir(parents=True)
@@ -178,8 +196,17 @@ def evaluate(
             "--policy.device=cpu",
         ]
         run_logged(cmd, output_dir / "eval.log", quiet=quiet)
-        (output_dir / DONE_MARKER).write_text(json.dumps({"checkpoint": str(checkpoint), "task": task}))
+        (output_dir / DONE_MARKER).write_text(json.dumps({"checkpoint": str(checkpoint), "task": task,
+                                                          "checkpoint_id": checkpoint_id(checkpoint)}))
     return read_outcomes(output_dir, robot, policy_name, task, trials)
+
+
+def evaluation_finished(output_dir: Path, checkpoint: Path) -> bool:
+    """An evaluation in `output_dir` finished, of the save `checkpoint` is now (not an earlier one)."""
+    marker = output_dir / DONE_MARKER
+    if not marker.exists():
+        return False
+    return json.loads(marker.read_text()).get("checkpoint_id", checkpoint_id(checkpoint)) == checkpoint_id(checkpoint)
 
 
 def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, trials: int) -> ConditionResult:

@@ -17,17 +17,22 @@ def text(img: np.ndarray, s: str, org: tuple[int, int], scale: float = 0.45, col
 
 
 def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], title: str,
-              size: tuple[int, int] = (360, 560), xlabel: str = "step", ylabel: str = "") -> np.ndarray:
-    """One panel: each series is (x, y, label, rgb colour, dashed)."""
+              size: tuple[int, int] = (360, 560), xlabel: str = "step", ylabel: str = "",
+              y_range: tuple[float, float] | None = None) -> np.ndarray:
+    """One panel: each series is (x, y, label, rgb colour, dashed); y_range fixes the y axis.
+
+    A solid series of few points (a learning curve) gets a dot on each.
+    """
     h, w = size
     img = np.full((h, w, 3), 255, np.uint8)
     left, right, top, bottom = 56, 12, 30, 40
     xs = np.concatenate([s[0] for s in series])
     ys = np.concatenate([s[1] for s in series])
     x0, x1 = float(xs.min()), float(xs.max()) or 1.0
-    y0, y1 = float(np.nanmin(ys)), float(np.nanmax(ys))
+    y0, y1 = (float(np.nanmin(ys)), float(np.nanmax(ys))) if y_range is None else y_range
     if y1 - y0 < 1e-9:
         y0, y1 = y0 - 0.5, y1 + 0.5
+    tick_lo, tick_hi = y0, y1  # ticks at the data's (or the asked) range, not at the padded frame
     pad = 0.05 * (y1 - y0)
     y0, y1 = y0 - pad, y1 + pad
 
@@ -38,12 +43,13 @@ def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], tit
 
     cv2.rectangle(img, (left, top), (w - right, h - bottom), GREY, 1)
     for frac in (0.0, 0.5, 1.0):
-        yv = y0 + frac * (y1 - y0)
+        yv = tick_lo + frac * (tick_hi - tick_lo)
         py = int(to_px(x0, yv)[1])
         text(img, f"{yv:.2f}", (4, py + 4), 0.35)
         xv = x0 + frac * (x1 - x0)
         px = int(to_px(xv, y0)[0])
-        text(img, f"{xv:.0f}", (px - 8, h - bottom + 14), 0.35)
+        label_w = cv2.getTextSize(f"{xv:.0f}", cv2.FONT_HERSHEY_SIMPLEX, 0.35, 1)[0][0]
+        text(img, f"{xv:.0f}", (min(px - label_w // 2, w - 2 - label_w), h - bottom + 14), 0.35)
     text(img, f"{title} [{ylabel}]" if ylabel else title, (left, 20), 0.5)
     text(img, xlabel, (w // 2 - 10, h - 8), 0.4)
     for i, (x, y, label, color, dashed) in enumerate(series):
@@ -53,6 +59,9 @@ def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], tit
             if dashed and j % 4 >= 2:
                 continue
             cv2.line(img, tuple(map(int, pts[j])), tuple(map(int, pts[j + 1])), bgr, 2 if not dashed else 1, cv2.LINE_AA)
+        if not dashed and len(pts) <= 20:
+            for point in pts:
+                cv2.circle(img, tuple(map(int, point)), 4, bgr, -1, cv2.LINE_AA)
         ly = top + 14 + 14 * i
         cv2.line(img, (w - right - 150, ly - 4), (w - right - 130, ly - 4), bgr, 2)
         text(img, label, (w - right - 125, ly), 0.38)

@@ -1,0 +1,83 @@
+"""Closed-loop learning curves: every saved checkpoint of a run, evaluated like the final one.
+
+The training loss of both SARNN policies flattens long before they succeed in closed loop, so the
+loss says little about how far a run is from lifting the box. This evaluates each intermediate
+save with the same `lerobot-eval`, conditions, trials and seed as the run's table, and writes
+`learning_curve_<robot>.json` / `.png`: success over all conditions against training steps.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lerobot_hdpl.experiments.pipeline import checkpoint_id, evaluate
+from lerobot_hdpl.experiments.tables import ConditionResult
+
+GOAL_SUCCESS = 0.8
+"""The reproduction's goal for the hierarchical policy (drawn as a dashed line)."""
+
+
+@dataclass
+class CurvePoint:
+    """One saved checkpoint of one policy, evaluated on every condition."""
+
+    policy: str
+    step: int
+    counts: dict[str, dict[str, int]]
+    """Outcome counts per condition."""
+    successes: int
+    trials: int
+
+
+def saved_checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
+    """(step, pretrained_model folder) of every numbered save of a lerobot-train run, by step."""
+    saves = [c for c in (run_dir / "checkpoints").iterdir() if c.name.isdigit()]
+    return sorted((int(c.name), c / "pretrained_model") for c in saves)
+
+
+def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...], trials: int, seed: int,
+                   out_dir: Path, final: list[ConditionResult], quiet: bool = False) -> list[CurvePoint]:
+    """Evaluate each save of `run_dir` on `tasks` (resumable); the final save reuses `final`."""
+    final_id = checkpoint_id(run_dir / "checkpoints" / "last" / "pretrained_model")
+    points = []
+    for step, pretrained in saved_checkpoints(run_dir):
+        if checkpoint_id(pretrained) == final_id:
+            results = [r for r in final if r.policy == policy]  # the run's table: evaluated already
+        else:
+            print(f"[reproduce] {robot}: learning curve, {policy} at step {step}", flush=True)
+            results = [evaluate(pretrained, robot, policy, task, trials, seed, out_dir / policy / f"{step:06d}" / task,
+                                quiet=quiet) for task in tasks]
+        points.append(CurvePoint(policy, step, {r.task: r.counts() for r in results},
+                                 sum(r.counts()["success"] for r in results), sum(r.trials for r in results)))
+    return points
+
+
+def curve_chart(robot: str, points: list[CurvePoint]):
+    """RGB image: success rate over all conditions against training steps, one line per policy."""
+    from lerobot_hdpl.experiments.plots import GREY, PALETTE, line_plot
+
+    policies = list(dict.fromkeys(p.policy for p in points))
+    series = []
+    for colour, policy in zip(PALETTE, policies):
+        mine = [p for p in points if p.policy == policy]
+        series.append((np.array([p.step for p in mine], float), np.array([p.successes / p.trials for p in mine]),
+                       policy, colour, False))
+    steps = np.array([p.step for p in points], float)
+    goal_x = np.linspace(steps.min(), steps.max(), 41)  # enough segments to be drawn dashed
+    series.append((goal_x, np.full(goal_x.shape, GOAL_SUCCESS), f"goal {GOAL_SUCCESS:.0%}", GREY, True))
+    return line_plot(series, f"{robot}: closed-loop success, all conditions", xlabel="training step",
+                     y_range=(0.0, 1.0))
+
+
+def write_learning_curve(robot: str, points: list[CurvePoint], out_dir: Path) -> tuple[Path, Path]:
+    """Write `learning_curve_<robot>.json` and `.png` under out_dir."""
+    from lerobot_hdpl.experiments.plots import save_png
+
+    json_path, png_path = out_dir / f"learning_curve_{robot}.json", out_dir / f"learning_curve_{robot}.png"
+    json_path.write_text(json.dumps({"robot": robot, "points": [p.__dict__ for p in points]}, indent=2))
+    save_png(png_path, curve_chart(robot, points))
+    return json_path, png_path
