@@ -37,6 +37,7 @@ from lerobot_hdpl.experiments.pipeline import (
     console_script,
     evaluate,
     evaluation_finished,
+    made_from,
     run_logged,
     train,
     training_finished,
@@ -169,9 +170,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png"]
     sources_path = out / "figures" / "checkpoints.json"
     sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
-    # Figures drawn before this file existed count as current; a continued training redraws them.
-    drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else sources
-    figures_current = all((out / "figures" / f).exists() for f in figure_files) and drawn_from == sources
+    drawn = [out / "figures" / f for f in figure_files]
+    drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else {}
+    # A continued training redraws them (figures from before this list was kept: by their age).
+    figures_current = all(f.exists() for f in drawn) and all(
+        made_from(f, drawn_from.get(p), checkpoints[p]) for f in drawn for p in sources)
     if set(POLICIES) <= set(checkpoints) and not figures_current:
         start = time.perf_counter()
         figure_episodes = 1 if budget.name == "quick" else 3

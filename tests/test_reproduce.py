@@ -2,6 +2,7 @@
 its numbers are not results), through the installed console scripts."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -184,8 +185,12 @@ def test_an_evaluation_of_an_earlier_save_is_stale(tmp_path):
     (checkpoints / "last").unlink()
     (checkpoints / "last").symlink_to("000006")  # training continued
     assert not evaluation_finished(evaluation, pretrained)
-    (evaluation / DONE_MARKER).write_text(json.dumps({"checkpoint": str(pretrained)}))  # before ids: kept
+    # A marker from before ids were recorded is judged by its age against the save's.
+    (evaluation / DONE_MARKER).write_text(json.dumps({"checkpoint": str(pretrained)}))
     assert evaluation_finished(evaluation, pretrained)
+    saved_at = (checkpoints / "000006" / "pretrained_model").stat().st_mtime
+    os.utime(evaluation / DONE_MARKER, (saved_at - 60, saved_at - 60))  # evaluated before the save
+    assert not evaluation_finished(evaluation, pretrained)
 
 
 def test_pca_finds_the_direction_of_largest_variance():

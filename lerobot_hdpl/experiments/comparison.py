@@ -15,7 +15,7 @@ from pathlib import Path
 
 import torch
 
-from lerobot_hdpl.experiments.pipeline import checkpoint_id
+from lerobot_hdpl.experiments.pipeline import checkpoint_id, made_from
 from lerobot_hdpl.experiments.tables import OUTCOMES, ConditionResult
 
 LATENCY_THREADS = 1
@@ -78,8 +78,7 @@ def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, se
     """`profile_checkpoint`, kept in `path` so a resumed reproduction does not time it again."""
     if path.exists():
         cached = json.loads(path.read_text())
-        same_save = cached.get("checkpoint_id", checkpoint_id(checkpoint)) == checkpoint_id(checkpoint)
-        if cached.get("checkpoint") == str(checkpoint) and same_save:
+        if cached.get("checkpoint") == str(checkpoint) and made_from(path, cached.get("checkpoint_id"), checkpoint):
             return PolicyProfile(**cached["profile"])
     profile = profile_checkpoint(checkpoint, policy_name, robot, task, seed)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -206,7 +206,17 @@ def evaluation_finished(output_dir: Path, checkpoint: Path) -> bool:
     marker = output_dir / DONE_MARKER
     if not marker.exists():
         return False
-    return json.loads(marker.read_text()).get("checkpoint_id", checkpoint_id(checkpoint)) == checkpoint_id(checkpoint)
+    return made_from(marker, json.loads(marker.read_text()).get("checkpoint_id"), checkpoint)
+
+
+def made_from(record: Path, recorded_id: str | None, checkpoint: Path) -> bool:
+    """`record` (an evaluation marker, a latency profile, a figure) came from the save `checkpoint` is now.
+
+    Records written before ids were kept carry none: they count as current if written after the save.
+    """
+    if recorded_id is not None:
+        return recorded_id == checkpoint_id(checkpoint)
+    return record.stat().st_mtime >= checkpoint.resolve().stat().st_mtime
 
 
 def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, trials: int) -> ConditionResult:
