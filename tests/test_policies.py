@@ -259,6 +259,34 @@ def test_reset_reproduces_an_episode(kind):
 
 
 @pytest.mark.parametrize("kind", KINDS)
+def test_measured_input_weight_mixes_the_models_own_predictions_into_its_input(kind):
+    seq_a = sequence_batch(b=1, t=6, seed=1)
+    seq_b = sequence_batch(b=1, t=6, seed=2)
+    for key in ("observation.images.left", "observation.images.right", "observation.state"):
+        seq_b[key][:, 0] = seq_a[key][:, 0]  # the same first observation, then different ones
+
+    def actions(weight, seq):
+        torch.manual_seed(0)
+        policy = make_policy(kind, measured_input_weight=weight, **FP32)
+        policy.reset()
+        return torch.stack([policy.select_action(step_batch(seq, t)) for t in range(6)])
+
+    measured, mixed, predicted = actions(1.0, seq_a), actions(0.5, seq_a), actions(0.0, seq_a)
+    # The first step has no prediction to mix in.
+    torch.testing.assert_close(mixed[0], measured[0], rtol=0, atol=0)
+    assert not torch.allclose(mixed[1:], measured[1:], atol=1e-6)
+    assert not torch.allclose(mixed[1:], predicted[1:], atol=1e-6)
+    # At weight 0 the model runs on its own predictions: later observations change nothing.
+    torch.testing.assert_close(actions(0.0, seq_b), predicted, rtol=0, atol=0)
+    assert not torch.allclose(actions(1.0, seq_b)[1:], measured[1:], atol=1e-6)
+
+
+def test_measured_input_weight_outside_0_1_is_refused():
+    with pytest.raises(ValueError, match="measured_input_weight"):
+        make_config(measured_input_weight=1.5)
+
+
+@pytest.mark.parametrize("kind", KINDS)
 def test_losses_ignore_padded_frames(kind):
     policy = make_policy(kind, **FP32)
     policy.eval()  # no input noise: the loss is a function of the batch

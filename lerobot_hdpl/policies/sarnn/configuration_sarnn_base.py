@@ -66,6 +66,7 @@ class SarnnConfigBase(PreTrainedConfig):
         inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU: about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
         record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
+        measured_input_weight: Weight of the measured sensors and attention points in each select_action input; the rest is the model's own prediction of them from the step before (EIPL's input_param, a low-pass filter; 1.0: measured only).
 
     Optimizer (Adam, as in the paper; eps as in the reference):
         optimizer_lr: Adam learning rate.
@@ -121,6 +122,9 @@ class SarnnConfigBase(PreTrainedConfig):
 
     predict_images_at_inference: bool = False
     record_trace: bool = False
+    # EIPL runs its SARNN robots with input_param < 1: a sensor glitch then moves the command less,
+    # at the price of following a moved object more slowly.
+    measured_input_weight: float = 1.0
 
     optimizer_lr: float = 1e-3
     optimizer_betas: tuple[float, float] = (0.9, 0.999)
@@ -143,6 +147,11 @@ class SarnnConfigBase(PreTrainedConfig):
         if not 0.0 < self.image_loss_pair_fraction <= 1.0:
             raise ValueError(
                 f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
+            )
+        if not 0.0 <= self.measured_input_weight <= 1.0:
+            raise ValueError(
+                f"measured_input_weight must be in [0, 1] (a mix of measured and predicted inputs); "
+                f"got {self.measured_input_weight}"
             )
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")

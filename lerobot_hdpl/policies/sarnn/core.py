@@ -350,8 +350,15 @@ class SarnnCore(nn.Module):
         state: Tensor,
         rec_state: dict[str, Tensor] | None,
         predict_images: bool,
+        measured_weight: float = 1.0,
+        previous: dict[str, Tensor] | None = None,
     ) -> tuple[Tensor, dict[str, Tensor], dict[str, Tensor]]:
         """One 10 Hz step: images[side] (B, 3, H, W) in [0, 1], state (B, S) in [-1, 1].
+
+        With `measured_weight` < 1 and the previous step's trace, the LSTMs read that mix of the
+        measured state and points with the ones the model predicted for this step (EIPL's
+        input_param). EIPL mixes the images themselves; mixing their attention points filters the
+        same input without decoding an image every step.
 
         Returns (action (B, A) in [-1, 1], the recurrent state to carry, the step's trace)."""
         b = state.shape[0]
@@ -359,8 +366,13 @@ class SarnnCore(nn.Module):
             rec_state = self.initial_state(b, state.device)
         enc = {s: self._encode_points(s, images[s].float()) for s in SIDES}
         state01 = to_unit_range(state.float())
-        sides = self._split_state(state01)
-        x = {s: torch.cat([enc[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}
+        points_in, state01_in = enc, state01
+        if previous is not None and measured_weight < 1.0:
+            w = measured_weight
+            points_in = {s: w * enc[s] + (1.0 - w) * previous[f"{s}_points_pred"] for s in SIDES}
+            state01_in = w * state01 + (1.0 - w) * previous["state_pred"]
+        sides = self._split_state(state01_in)
+        x = {s: torch.cat([points_in[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}
         proj = self.project_inputs(x["left"], x["right"])
         h_l, h_r, new_state, extra = self.recurrent_step(proj, rec_state)
         (sl, al, pl), (sr, ar, pr) = self.heads["left"](h_l), self.heads["right"](h_r)

@@ -113,7 +113,12 @@ class SarnnPolicyBase(PreTrainedPolicy):
         self.eval()
         images = self._check_observation(batch, sequence=False)
         action, self._rec_state, trace = self.model.step(
-            images, batch[OBS_STATE], self._rec_state, self.config.predict_images_at_inference
+            images,
+            batch[OBS_STATE],
+            self._rec_state,
+            self.config.predict_images_at_inference,
+            measured_weight=self.config.measured_input_weight,
+            previous=self.last_step,
         )
         if not torch.isfinite(action).all():
             # Never hand a NaN command to a robot: inputs were checked, so the weights are broken.
