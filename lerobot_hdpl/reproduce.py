@@ -60,6 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=None,
                         help="override the budget's lerobot-train steps per SARNN policy (more than a finished run "
                              "in --out has continues it, at its schedule's final learning rate; its evaluations are redone)")
+    parser.add_argument("--input-noise-std", type=float, default=None,
+                        help="override the budget's training input noise of both SARNN policies (default 0.1, the reference's)")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -85,6 +87,7 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
         f"--policy.image_loss_pair_fraction={budget.image_loss_pair_fraction}",
         f"--policy.activation_checkpointing={str(budget.activation_checkpointing).lower()}",
         f"--policy.scheduler_decay_steps={budget.steps if budget.cosine_decay else 0}",
+        f"--policy.input_noise_std={budget.input_noise_std}",
         "--dataset.revision=main",
         f"--log_freq={max(1, min(50, budget.steps // 10))}",
     ]
@@ -199,7 +202,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
-                                 baseline_steps=args.baseline_steps or budget.baseline_steps)
+                                 baseline_steps=args.baseline_steps or budget.baseline_steps,
+                                 input_noise_std=budget.input_noise_std if args.input_noise_std is None else args.input_noise_std)
     reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
               eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve)
     return 0

@@ -193,6 +193,47 @@ def test_an_evaluation_of_an_earlier_save_is_stale(tmp_path):
     assert not evaluation_finished(evaluation, pretrained)
 
 
+def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_lerobot_eval(tmp_path, monkeypatch):
+    from lerobot_hdpl.experiments import pipeline
+
+    pretrained = tmp_path / "train" / "checkpoints" / "000004" / "pretrained_model"
+    pretrained.mkdir(parents=True)
+    evaluation = tmp_path / "eval"
+    commands = []
+
+    def fake_eval(cmd, log, **kw):
+        commands.append(cmd)
+        for seed in range(2):
+            with open(evaluation / "outcomes.jsonl", "a") as f:
+                f.write(json.dumps({"seed": seed, "outcome": "fail", "both_reached": False}) + "\n")
+        (evaluation / "eval_info.json").write_text(json.dumps({"overall": {"n_episodes": 2, "pc_success": 0.0}}))
+
+    monkeypatch.setattr(pipeline, "run_logged", fake_eval)
+    args = (pretrained, "airec", "hierarchical_sarnn", "blue", 2, 0, evaluation)
+    pipeline.evaluate(*args)
+    pipeline.evaluate(*args)  # finished: read back
+    assert len(commands) == 1 and not any("measured_input_weight" in c for c in commands[0])
+    pipeline.evaluate(*args, policy_overrides={"measured_input_weight": 0.8})
+    assert len(commands) == 2 and "--policy.measured_input_weight=0.8" in commands[1]
+    pipeline.evaluate(*args, policy_overrides={"measured_input_weight": 0.8})
+    assert len(commands) == 2
+
+
+def test_training_input_noise_reaches_lerobot_train_from_the_command_line(monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+
+    budgets = []
+    monkeypatch.setattr(reproduce, "reproduce", lambda robot, budget, out, **kw: budgets.append(budget))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    reproduce.run(parser.parse_args(["--robot", "airec"]))
+    reproduce.run(parser.parse_args(["--robot", "airec", "--input-noise-std", "0"]))
+    assert [b.input_noise_std for b in budgets] == [0.1, 0.0]
+    assert "--policy.input_noise_std=0.0" in reproduce.train_arguments("airec", budgets[1])
+
+
 def test_pca_finds_the_direction_of_largest_variance():
     from lerobot_hdpl.experiments.plots import pca_2d
 

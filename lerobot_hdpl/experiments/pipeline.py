@@ -172,13 +172,17 @@ def evaluate(
     output_dir: Path,
     batch_size: int = 1,
     quiet: bool = False,
+    policy_overrides: dict[str, object] | None = None,
 ) -> ConditionResult:
     """Evaluate a checkpoint with `lerobot-eval` on one condition; returns its outcomes.
 
-    A finished evaluation (its done marker present) is read back instead of being redone.
+    `policy_overrides` become `--policy.<field>=<value>` flags (inference settings such as
+    `measured_input_weight`). A finished evaluation (its done marker present, of the same save and
+    overrides) is read back instead of being redone.
     """
     outcome_log = output_dir / "outcomes.jsonl"
-    if not evaluation_finished(output_dir, checkpoint):
+    overrides = {k: str(v).lower() if isinstance(v, bool) else str(v) for k, v in (policy_overrides or {}).items()}
+    if not evaluation_finished(output_dir, checkpoint, overrides):
         if output_dir.exists():
             shutil.rmtree(output_dir)
         output_dir.mkdir(parents=True)
@@ -194,19 +198,25 @@ def evaluate(
             f"--seed={seed}",
             f"--output_dir={output_dir}",
             "--policy.device=cpu",
+            *(f"--policy.{k}={v}" for k, v in overrides.items()),
         ]
         run_logged(cmd, output_dir / "eval.log", quiet=quiet)
         (output_dir / DONE_MARKER).write_text(json.dumps({"checkpoint": str(checkpoint), "task": task,
-                                                          "checkpoint_id": checkpoint_id(checkpoint)}))
+                                                          "checkpoint_id": checkpoint_id(checkpoint),
+                                                          "policy_overrides": overrides}))
     return read_outcomes(output_dir, robot, policy_name, task, trials)
 
 
-def evaluation_finished(output_dir: Path, checkpoint: Path) -> bool:
-    """An evaluation in `output_dir` finished, of the save `checkpoint` is now (not an earlier one)."""
+def evaluation_finished(output_dir: Path, checkpoint: Path, policy_overrides: dict[str, str] | None = None) -> bool:
+    """An evaluation in `output_dir` finished, of the save `checkpoint` is now (not an earlier one),
+    with the same policy overrides (flag values as strings; none recorded: none given)."""
     marker = output_dir / DONE_MARKER
     if not marker.exists():
         return False
-    return made_from(marker, json.loads(marker.read_text()).get("checkpoint_id"), checkpoint)
+    record = json.loads(marker.read_text())
+    if record.get("policy_overrides", {}) != (policy_overrides or {}):
+        return False
+    return made_from(marker, record.get("checkpoint_id"), checkpoint)
 
 
 def made_from(record: Path, recorded_id: str | None, checkpoint: Path) -> bool:
