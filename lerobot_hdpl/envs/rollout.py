@@ -19,16 +19,24 @@ class Episode:
     actions: list[np.ndarray] = field(default_factory=list)
 
 
-def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False) -> Episode:
-    """Reset with `seed` and follow `expert_action()` until the episode ends."""
+def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False,
+                       action_noise: float = 0.0) -> Episode:
+    """Reset with `seed` and follow `expert_action()` until the episode ends.
+
+    `action_noise` > 0 adds independent Gaussian noise of that std (the action's units: metres for
+    TOMM, radians for AIREC) to every command, drawn from `seed`: how much step-to-step jitter,
+    the kind a learned policy adds, the task tolerates."""
     obs, info = env.reset(seed=seed, options=options)
     base = env.unwrapped
+    noise_rng = np.random.default_rng(seed)
     ep = Episode(outcome=info["outcome"], info=info, steps=0)
     if keep_frames:
         ep.frames.append(base.render())
     ep.states.append(obs["agent_pos"])
     while True:
         action = base.expert_action()
+        if action_noise > 0:
+            action = (action + noise_rng.normal(0.0, action_noise, action.shape)).astype(action.dtype)
         obs, _, terminated, truncated, info = env.step(action)
         ep.actions.append(action)
         ep.states.append(obs["agent_pos"])
@@ -41,9 +49,9 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     return ep
 
 
-def expert_outcomes(env: gym.Env, seeds: range | list[int]) -> Counter:
+def expert_outcomes(env: gym.Env, seeds: range | list[int], action_noise: float = 0.0) -> Counter:
     """Outcome counts of the expert over `seeds` (each seed picks condition seed % n)."""
-    return Counter(run_expert_episode(env, s).outcome for s in seeds)
+    return Counter(run_expert_episode(env, s, action_noise=action_noise).outcome for s in seeds)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,12 +64,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robot", default="tomm", choices=sorted(ENVS))
     parser.add_argument("--task", action="append", help="task name(s); default: every task of the robot but `taught`")
     parser.add_argument("--seeds", type=int, default=20, help="episodes per task (seeds 0..N-1 cycle its conditions)")
+    parser.add_argument("--action-noise", type=float, default=0.0,
+                        help="std of Gaussian noise added to every expert command (m for TOMM, rad for AIREC)")
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
         env = cls(task=task)
-        counts = expert_outcomes(env, range(args.seeds))
+        counts = expert_outcomes(env, range(args.seeds), action_noise=args.action_noise)
         env.close()
         n = sum(counts.values())
         names = ", ".join(f"{o} {counts.get(o, 0)}" for o in cls.robot_cls.outcome_names)
