@@ -122,7 +122,7 @@ class SarnnConfigBase(PreTrainedConfig):
 
     predict_images_at_inference: bool = False
     record_trace: bool = False
-    # EIPL runs its SARNN robots with input_param < 1: a sensor glitch then moves the command less,
+    # EIPL offers input_param against real sensor noise: below 1 a glitch moves the command less,
     # at the price of following a moved object more slowly.
     measured_input_weight: float = 1.0
 
