@@ -22,6 +22,7 @@ import argparse
 import dataclasses
 import json
 import os
+import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -33,6 +34,7 @@ from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows,
 from lerobot_hdpl.experiments.learning_curve import evaluate_curve, write_learning_curve
 from lerobot_hdpl.experiments.pipeline import (
     DONE_MARKER,
+    RecipeMismatch,
     checkpoint_id,
     console_script,
     evaluate,
@@ -61,7 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override the budget's lerobot-train steps per SARNN policy (more than a finished run "
                              "in --out has continues it, at its schedule's final learning rate; its evaluations are redone)")
     parser.add_argument("--input-noise-std", type=float, default=None,
-                        help="override the budget's training input noise of both SARNN policies (default 0.1, the reference's)")
+                        help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
+                             "0.1 as the reference's); a folder trained with another value is refused: give it its own --out")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -76,18 +79,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "at most one per policy)")
 
 
+def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
+    """The training settings both SARNN policies share that do not depend on the step count, keyed as
+    in lerobot-train's saved config: a finished run trained with other ones is not reused."""
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
+
+    default_noise = next(f.default for f in dataclasses.fields(SarnnConfigBase) if f.name == "input_noise_std")
+    return {
+        "batch_size": budget.batch_size,
+        "policy.sequence_length": EPISODE_FRAMES[robot],
+        "policy.start_at_episode_start": True,
+        "policy.optimizer_lr": budget.learning_rate,
+        "policy.image_loss_pair_fraction": budget.image_loss_pair_fraction,
+        "policy.activation_checkpointing": budget.activation_checkpointing,
+        "policy.input_noise_std": default_noise if budget.input_noise_std is None else budget.input_noise_std,
+    }
+
+
 def train_arguments(robot: str, budget: Budget) -> list[str]:
     """lerobot-train flags both policies share: whole episodes from their first frame (full BPTT),
     the point loss ramped in over the first third of training, the local dataset read offline."""
+    recipe = {k: str(v).lower() if isinstance(v, bool) else v for k, v in sarnn_recipe(robot, budget).items()}
     return [
-        f"--policy.sequence_length={EPISODE_FRAMES[robot]}",
-        "--policy.start_at_episode_start=true",
+        *(f"--{key}={value}" for key, value in recipe.items() if key.startswith("policy.")),
         f"--policy.point_loss_ramp_steps={max(1, budget.steps // 3)}",
-        f"--policy.optimizer_lr={budget.learning_rate}",
-        f"--policy.image_loss_pair_fraction={budget.image_loss_pair_fraction}",
-        f"--policy.activation_checkpointing={str(budget.activation_checkpointing).lower()}",
         f"--policy.scheduler_decay_steps={budget.steps if budget.cosine_decay else 0}",
-        f"--policy.input_noise_std={budget.input_noise_std}",
         "--dataset.revision=main",
         f"--log_freq={max(1, min(50, budget.steps // 10))}",
     ]
@@ -128,8 +144,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
         if policy in BASELINE_POLICIES:
             batch_size, extra_args = budget.baseline_batch_size, baseline_train_arguments(policy, budget)
+            recipe = {"batch_size": batch_size}
         else:
-            batch_size, extra_args = budget.batch_size, train_arguments(robot, budget)
+            batch_size, extra_args, recipe = budget.batch_size, train_arguments(robot, budget), sarnn_recipe(robot, budget)
         steps = budget_steps(policy)
         print(f"[reproduce] {robot}: training {policy} for {steps} steps (batch {batch_size})"
               + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else ""),
@@ -139,7 +156,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                            echo_prefix=policy if jobs > 1 else None, threads=threads,
                            # A baseline save is hundreds of MB; a SARNN one is ~1 MB, and its
                            # intermediate checkpoints give closed-loop learning curves.
-                           keep_only_last=policy in BASELINE_POLICIES)
+                           keep_only_last=policy in BASELINE_POLICIES, recipe=recipe)
         timed(f"train_{policy}_s", done_before, start - earlier_s)
         return checkpoint
 
@@ -203,7 +220,11 @@ def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
                                  baseline_steps=args.baseline_steps or budget.baseline_steps,
-                                 input_noise_std=budget.input_noise_std if args.input_noise_std is None else args.input_noise_std)
-    reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
-              eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve)
+                                 input_noise_std=args.input_noise_std if args.input_noise_std is not None else budget.input_noise_std)
+    try:
+        reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
+                  eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve)
+    except RecipeMismatch as err:
+        print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
+        return 2
     return 0

@@ -230,8 +230,39 @@ def test_training_input_noise_reaches_lerobot_train_from_the_command_line(monkey
     reproduce.add_arguments(parser)
     reproduce.run(parser.parse_args(["--robot", "airec"]))
     reproduce.run(parser.parse_args(["--robot", "airec", "--input-noise-std", "0"]))
-    assert [b.input_noise_std for b in budgets] == [0.1, 0.0]
+    assert [b.input_noise_std for b in budgets] == [None, 0.0]
+    # No override: the policies' own default, written out so the training log shows it.
+    assert "--policy.input_noise_std=0.1" in reproduce.train_arguments("airec", budgets[0])
     assert "--policy.input_noise_std=0.0" in reproduce.train_arguments("airec", budgets[1])
+
+
+def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):
+    import lerobot_hdpl.experiments.pipeline as pipeline
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.experiments.budgets import BUDGETS
+
+    run = tmp_path / "hierarchical_sarnn"
+    pretrained = run / "checkpoints" / "000004" / "pretrained_model"
+    pretrained.mkdir(parents=True)
+    (run / "checkpoints" / "last").symlink_to("000004")
+    (run / pipeline.DONE_MARKER).write_text(json.dumps({"steps": 4}))
+    budget = BUDGETS["quick"]
+    recipe = reproduce.sarnn_recipe("airec", budget)
+    saved = {"batch_size": 2, "policy": {k.removeprefix("policy."): v for k, v in recipe.items() if k != "batch_size"}}
+    saved["policy"]["input_noise_std"] = 0.2  # trained with --input-noise-std 0.2
+    (pretrained / "train_config.json").write_text(json.dumps(saved))
+    commands = []
+    monkeypatch.setattr(pipeline, "run_logged", lambda cmd, log, **kw: commands.append(cmd))
+
+    for steps in (4, 8):  # neither reused (finished) nor continued (more steps)
+        with pytest.raises(pipeline.RecipeMismatch, match=r"policy.input_noise_std is 0.2, asked 0.1.*--out"):
+            pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=steps,
+                           batch_size=2, seed=0, recipe=recipe)
+    assert commands == [] and pretrained.exists()  # nothing run, nothing deleted
+    saved["policy"]["input_noise_std"] = 0.1
+    (pretrained / "train_config.json").write_text(json.dumps(saved))
+    pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=0, recipe=recipe)
+    assert commands == []  # the same settings: the finished run is reused
 
 
 def test_pca_finds_the_direction_of_largest_variance():

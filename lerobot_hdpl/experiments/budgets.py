@@ -27,8 +27,8 @@ class Budget:
     """Recompute conv activations in backward (needed to fit big batches; costs ~25% time)."""
     cosine_decay: bool = False
     """Decay the learning rate to a tenth along a cosine over the run (False: constant, as the paper)."""
-    input_noise_std: float = 0.1
-    """Std of the Gaussian noise added to the SARNN inputs in training ([0, 1] units; 0.1 as the reference)."""
+    input_noise_std: float | None = None
+    """Std of the Gaussian noise added to the SARNN inputs in training ([0, 1] units; None: the policies' default)."""
     baseline_steps: int = 3000
     """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
     baseline_batch_size: int = 8

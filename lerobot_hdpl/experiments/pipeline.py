@@ -85,14 +85,25 @@ def train(
     echo_prefix: str | None = None,
     threads: int | None = None,
     keep_only_last: bool = False,
+    recipe: dict[str, object] | None = None,
 ) -> Path:
     """Train one policy with `lerobot-train`; returns the final `pretrained_model` folder.
 
     A finished run (its done marker present) is not redone; an interrupted one resumes from
-    its last checkpoint with `--resume=true`. With `keep_only_last`, a finished run deletes its
+    its last checkpoint with `--resume=true`. `recipe` holds settings a run found in `output_dir`
+    must have been trained with (see `recipe_mismatches`); one trained otherwise raises
+    `RecipeMismatch` rather than being reused. With `keep_only_last`, a finished run deletes its
     intermediate checkpoints.
     """
     pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
+    if recipe and (pretrained / "train_config.json").exists():
+        mismatches = recipe_mismatches(pretrained, recipe)
+        if mismatches:
+            raise RecipeMismatch(
+                f"{output_dir} holds a {policy_type} training with other settings: {'; '.join(mismatches)}. "
+                f"It is neither reused nor continued: give these settings their own output folder "
+                f"(reproduce --out), or delete {output_dir}"
+            )
     if training_finished(output_dir, steps):
         if keep_only_last:
             prune_superseded_checkpoints(output_dir)
@@ -132,6 +143,28 @@ def train(
     if keep_only_last:
         prune_superseded_checkpoints(output_dir)
     return pretrained
+
+
+class RecipeMismatch(ValueError):
+    """A run folder holds a training made with other settings than the ones asked for."""
+
+
+def recipe_mismatches(pretrained: Path, recipe: dict[str, object]) -> list[str]:
+    """One line per entry of `recipe` ("batch_size", "policy.<field>": value) that the run's saved
+    lerobot-train config (`train_config.json`) holds with another value.
+
+    `lerobot-train --resume=true` trains on with the saved config whatever flags come with it, so a
+    run is only reused or continued when these agree.
+    """
+    saved = json.loads((pretrained / "train_config.json").read_text())
+    found = []
+    for key, asked in recipe.items():
+        value = saved
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        if value != asked:
+            found.append(f"{key} is {value!r}, asked {asked!r}")
+    return found
 
 
 def training_finished(output_dir: Path, steps: int) -> bool:
