@@ -12,7 +12,11 @@ states, attention points and predictions are kept:
 - fig7_pca_states.png: PCA of the Left-, Right- and Union-LSTM cell states, one colour per condition
   (taught ones against the untaught one);
 - fig8_hier_vs_single.png (with --baseline): PCA of the internal states of both models on the
-  untaught test condition.
+  untaught test condition;
+- lift_heights.png: both hands' and the box's heights over an untaught-condition episode (and
+  over the first episode that dropped the box, if one did), each beside the scripted
+  demonstrator's episode of the same seed, with the step at which each hand lifts: whether the two
+  arms lift together. Not a figure of the paper; it shows why AIREC grasps fall.
 
 Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
 it reads the policy's internal states, which no LeRobot command exposes.
@@ -47,24 +51,26 @@ class Rollout:
     measured_state: np.ndarray  # (T, S), the policy's [0, 1] units
     predicted_state: np.ndarray  # (T, S): predicted at step t for step t + 1
     trace: dict[str, np.ndarray]  # (T, ...) per key
+    heights: np.ndarray  # (T, 3): left hand, right hand, box bottom above the table (m), privileged
 
 
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
     """One closed-loop episode of a SARNN policy, keeping its internal states at every step."""
     from lerobot.utils.constants import OBS_STATE
 
-    lefts, rights, measured = [], [], []
+    lefts, rights, measured, heights = [], [], [], []
 
-    def keep(obs: dict, batch: dict, _seconds: float) -> None:
+    def keep(obs: dict, batch: dict, _seconds: float, env) -> None:
         lefts.append(obs["pixels"]["left"])
         rights.append(obs["pixels"]["right"])
         measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
+        heights.append(env.heights)
 
     policy.record_trace = True  # cleared by the episode's reset, appended to by every select_action
     info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
     return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
-                   np.stack(measured), trace["state_pred"], trace)
+                   np.stack(measured), trace["state_pred"], trace, np.stack(heights))
 
 
 def fig5_attention(run: Rollout, every: int = 15, scale: int = 3) -> np.ndarray:
@@ -140,6 +146,56 @@ def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
     return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
 
 
+LIFT_RISE_M = 0.03
+"""A hand has lifted once it is this far above the lowest point it came down to."""
+LIFT_DESCENT_M = 0.05
+"""... and that lowest point is at least this far below where the hand started (it went down to the box)."""
+
+
+def lift_steps(heights: np.ndarray) -> list[int | None]:
+    """For each hand (columns 0 and 1 of `heights`, metres), the first step it is `LIFT_RISE_M` above
+    the lowest point it has come down to, once that is `LIFT_DESCENT_M` below its start; None: never."""
+    steps: list[int | None] = []
+    for z in heights[:, :2].T:
+        lowest = np.minimum.accumulate(z)
+        lifted = (z > lowest + LIFT_RISE_M) & (lowest < z[0] - LIFT_DESCENT_M)
+        steps.append(int(np.argmax(lifted)) if lifted.any() else None)
+    return steps
+
+
+def _lift_panel(heights: np.ndarray, title: str) -> np.ndarray:
+    t = np.arange(len(heights))
+    left, right = lift_steps(heights)
+    lifted = [f"{side} at {step}" if step is not None else f"{side} never" for side, step in (("left", left), ("right", right))]
+    series = [(t, 100 * heights[:, 0], "left hand", PALETTE[0], False),
+              (t, 100 * heights[:, 1], "right hand", PALETTE[1], False),
+              (t, 100 * heights[:, 2], "box bottom", PALETTE[2], False)]
+    return line_plot(series, title, size=(300, 620), xlabel=f"step (lifts: {', '.join(lifted)})",
+                     ylabel="cm above table")
+
+
+def fig_lift_heights(runs: list[Rollout], robot: str, untaught: str) -> np.ndarray:
+    """Hands' and box's heights of the policy (left column) against the demonstrator on the same
+    seed (right column): an untaught-condition episode, and the first one that dropped the box."""
+    from lerobot_hdpl.envs.registry import ENVS
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    shown = [next(r for r in runs if r.task == untaught)]
+    shown += [r for r in runs if r.outcome == "fall" and r is not shown[0]][:1]
+    rows = []
+    for run in shown:
+        env = ENVS[robot](task=run.task)
+        try:
+            expert = run_expert_episode(env, run.seed)
+        finally:
+            env.close()
+        rows.append(hstack([
+            _lift_panel(run.heights, f"policy, {run.task} seed {run.seed}: {run.outcome}"),
+            _lift_panel(np.stack(expert.heights), f"demonstrator, same seed: {expert.outcome}"),
+        ]))
+    return vstack(rows)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=Path, required=True, help="hierarchical_sarnn checkpoint (pretrained_model folder)")
     parser.add_argument("--baseline", type=Path, default=None, help="single_sarnn checkpoint, for Fig. 8")
@@ -158,6 +214,7 @@ def run(args: argparse.Namespace) -> int:
         "fig5_attention.png": fig5_attention(untaught[0]),
         "fig6_force.png": fig6_force(untaught[0]),
         "fig7_pca_states.png": fig7_pca(runs),
+        "lift_heights.png": fig_lift_heights(runs, args.robot, UNTAUGHT_TASK[args.robot]),
     }
     if args.baseline is not None:
         base, base_pre, base_post = load_policy(args.baseline)

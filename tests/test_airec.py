@@ -273,6 +273,38 @@ def test_jittery_joint_commands_lose_the_grasp():
     e.close()
 
 
+def test_the_demonstrators_grasp_survives_a_right_hand_that_lifts_a_second_late():
+    """The learned policy's falls come with an out-of-step lift (README, "Why the AIREC grasps fall");
+    the demonstrator's grasp shows that such a lift alone does not drop the box."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+    from lerobot_hdpl.figures import lift_steps
+
+    e = AirecBoxLiftEnv(task="blue")
+    demonstration = run_expert_episode(e, 1)
+    heights = np.stack(demonstration.heights)
+    left_lift, right_lift = lift_steps(heights)
+    assert demonstration.outcome == "success" and left_lift is not None
+    assert left_lift == right_lift  # both hands rise together
+    assert heights[:, 2].max() > 0.08  # with the box
+
+    e.reset(seed=1)
+    late_from, held = left_lift - 6, None  # about where the lift command starts
+    late_heights = [e.heights]
+    for step in range(151):
+        command = e.expert_action()
+        if late_from <= step < late_from + 10:  # the right arm stays put for 10 steps (1 s)
+            held = command[6:].copy() if held is None else held
+            command[6:] = held
+        _, _, term, trunc, info = e.step(command)
+        late_heights.append(e.heights)
+        if term or trunc:
+            break
+    late_left, late_right = lift_steps(np.stack(late_heights))
+    assert late_right - late_left >= 5, (late_left, late_right)  # the lift was out of step ...
+    assert info["outcome"] == "success", info["end_reason"]  # ... and the box stayed in the hands
+    e.close()
+
+
 def test_missing_the_box_is_a_fail():
     """An expert aiming 15 cm above the box closes its hands on air: never grasped with both."""
     e = AirecBoxLiftEnv(task="white")

@@ -51,8 +51,10 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     import cv2
 
     shapes = {name: cv2.imread(str(figs / name)).shape for name in
-              ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png")}
+              ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
+               "lift_heights.png")}
     assert shapes["fig7_pca_states.png"][1] >= 3 * 360  # Left, Right and Union panels
+    assert shapes["lift_heights.png"][1] >= 2 * 620  # the policy beside the demonstrator
     assert shapes["fig8_hier_vs_single.png"][1] >= 2 * 360  # hierarchical beside single
 
     from lerobot_hdpl.figures import load_policy, rollout
@@ -68,6 +70,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     steps = len(run.left_images)
     assert run.measured_state.shape == run.predicted_state.shape == (steps, 10)
     assert run.trace["union_c"].shape == (steps, 20) and run.trace["left_points"].shape == (steps, 5, 2)
+    assert run.heights.shape == (steps, 3)  # left hand, right hand, box: for lift_heights.png
     assert np.all((run.trace["left_points"] >= 0) & (run.trace["left_points"] <= 1))
 
     # LeRobot's ACT and Diffusion Policy join the same folder: the SARNN runs are reused, the

@@ -358,6 +358,7 @@ class AirecRobot(SimRobot):
     camera_name: ClassVar[str] = "head_camera"
     left_contact_geoms: ClassVar[tuple[str, ...]] = ("left_palm", "left_index_pad", "left_middle_pad")
     right_contact_geoms: ClassVar[tuple[str, ...]] = ("right_palm", "right_index_pad", "right_middle_pad")
+    hand_sites: ClassVar[tuple[str, str]] = ("left_palm_site", "right_palm_site")
     task_description: ClassVar[str] = "Grasp the box with both hands, lift it, and put it back where it was."
     conditions: ClassVar[dict[str, tuple[BoxCondition, ...]]] = CONDITIONS
     default_task: ClassVar[str] = "taught"

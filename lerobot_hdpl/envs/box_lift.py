@@ -105,6 +105,7 @@ class BoxLiftEnv(gym.Env):
             np.array([m.geom(n).id for n in robot_cls.left_contact_geoms]),
             np.array([m.geom(n).id for n in robot_cls.right_contact_geoms]),
         ]
+        self._hand_site_ids = np.array([m.site(name).id for name in robot_cls.hand_sites])
         self._side_of_geom = np.full(m.ngeom, -1)
         for side, ids in enumerate(self._side_geoms):
             self._side_of_geom[ids] = side
@@ -363,6 +364,14 @@ class BoxLiftEnv(gym.Env):
     @property
     def box_pos(self) -> np.ndarray:
         return self.data.qpos[self._box_qpos : self._box_qpos + 3].copy()
+
+    @property
+    def heights(self) -> np.ndarray:
+        """Heights above the table top (m) of the left hand, the right hand and the box's bottom face
+        (privileged, for figures: whether the two hands lift together)."""
+        hands = self.data.site_xpos[self._hand_site_ids, 2]
+        box_bottom = self.data.qpos[self._box_qpos + 2] - self.condition.height_m / 2.0
+        return np.array([*hands, box_bottom]) - self.table_top_z
 
     def render(self):
         if self.render_mode is None:

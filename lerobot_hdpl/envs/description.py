@@ -127,6 +127,8 @@ class SimRobot(abc.ABC):
     left_contact_geoms: ClassVar[tuple[str, ...]]
     right_contact_geoms: ClassVar[tuple[str, ...]]
     """Geoms whose contacts with the box count as that hand holding it (grasp detection)."""
+    hand_sites: ClassVar[tuple[str, str]]
+    """The left and the right hand's reference site (the IK target), whose heights the lift figure draws."""
     task_description: ClassVar[str]
     conditions: ClassVar[dict[str, tuple[BoxCondition, ...]]]
     """Task name (`--env.task`) -> the conditions it covers, in cycling order."""

@@ -17,6 +17,8 @@ class Episode:
     frames: list[np.ndarray] = field(default_factory=list)
     states: list[np.ndarray] = field(default_factory=list)
     actions: list[np.ndarray] = field(default_factory=list)
+    heights: list[np.ndarray] = field(default_factory=list)
+    """`BoxLiftEnv.heights` (left hand, right hand, box) at each observation."""
 
 
 def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False,
@@ -33,6 +35,7 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     if keep_frames:
         ep.frames.append(base.render())
     ep.states.append(obs["agent_pos"])
+    ep.heights.append(base.heights)
     while True:
         action = base.expert_action()
         if action_noise > 0:
@@ -40,6 +43,7 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
         obs, _, terminated, truncated, info = env.step(action)
         ep.actions.append(action)
         ep.states.append(obs["agent_pos"])
+        ep.heights.append(base.heights)
         ep.steps += 1
         if keep_frames:
             ep.frames.append(base.render())

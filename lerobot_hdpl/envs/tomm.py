@@ -116,6 +116,7 @@ class TommRobot(SimRobot):
     force_limit_n = FORCE_LIMIT_N
     left_contact_geoms = ("left_palm_pad",)
     right_contact_geoms = ("right_palm_pad",)
+    hand_sites = ("left_hand_point", "right_hand_point")
     task_description = "Lift the cardboard box with both hands, hold it, and put it back where it was."
     conditions = TOMM_CONDITIONS
 
@@ -137,7 +138,7 @@ class TommRobot(SimRobot):
         sensor = {model.sensor(i).name: i for i in range(model.nsensor)}
         self._force_adr = np.array([model.sensor_adr[sensor[f"{s}_palm_force"]] for s in SIDES])
         self._prox_adr = np.array([model.sensor_adr[sensor[f"{s}_palm_proximity"]] for s in SIDES])
-        self._hand_site = np.array([model.site(f"{s}_hand_point").id for s in SIDES])
+        self._hand_site = np.array([model.site(name).id for name in self.hand_sites])
         self._q = [q.copy() for q in HOME_JOINTS]
         self._targets = [q.copy() for q in HOME_JOINTS]
 

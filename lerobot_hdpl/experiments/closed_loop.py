@@ -19,8 +19,9 @@ from lerobot_hdpl.envs.configs import AirecEnv, TommEnv
 # The ids the env types `tomm` / `airec` make, stated once in their configs.
 GYM_IDS = {"tomm": TommEnv.GYM_ID, "airec": AirecEnv.GYM_ID}
 
-StepHook = Callable[[dict, dict, float], None]
-"""Called after each control step with (env observation, pre-processed batch, seconds the step took)."""
+StepHook = Callable[[dict, dict, float, gym.Env], None]
+"""Called after each control step's action is computed, before it is sent, with (env observation,
+pre-processed batch, seconds the step took, the unwrapped env: privileged state such as hand heights)."""
 
 
 def load_policy(path: Path):
@@ -62,7 +63,7 @@ def run_episode(policy, preprocessor, postprocessor, robot: str, task: str, seed
             action = postprocessor(policy.select_action(batch))
             elapsed = time.perf_counter() - start
             if on_step is not None:
-                on_step(obs, batch, elapsed)
+                on_step(obs, batch, elapsed, env.unwrapped)
             obs, _, terminated, truncated, info = env.step(action[0].numpy())
             done = terminated or truncated
         return info, list(env.unwrapped.state_names)

@@ -49,7 +49,7 @@ def profile_checkpoint(checkpoint: Path, policy_name: str, robot: str, task: str
     torch.set_num_threads(LATENCY_THREADS)
     try:
         run_episode(policy, preprocessor, postprocessor, robot, task, seed, warm_up=True,
-                    on_step=lambda _obs, _batch, seconds: times_ms.append(seconds * 1e3))
+                    on_step=lambda _obs, _batch, seconds, _env: times_ms.append(seconds * 1e3))
     finally:
         torch.set_num_threads(threads)
     summary = latency_summary(times_ms)
