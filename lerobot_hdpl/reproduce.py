@@ -39,6 +39,7 @@ from lerobot_hdpl.experiments.pipeline import (
     console_script,
     evaluate,
     evaluation_finished,
+    flag_values,
     made_from,
     run_logged,
     train,
@@ -65,6 +66,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--input-noise-std", type=float, default=None,
                         help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
                              "0.1 as the reference's); a folder trained with another value is refused: give it its own --out")
+    parser.add_argument("--measured-input-weight", type=float, default=None,
+                        help="evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
+                             "W x measured + (1 - W) x predicted inputs; default: the policies' 1.0); give it its own --out")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -111,8 +115,12 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
-              learning_curve: bool = False) -> list[ConditionResult]:
-    """Run the whole experiment for one robot; returns one result per (policy, condition)."""
+              learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None) -> list[ConditionResult]:
+    """Run the whole experiment for one robot; returns one result per (policy, condition).
+
+    `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
+    that their evaluations and learning curves run with (`--policy.<field>=<value>` of lerobot-eval).
+    """
     out = out / robot
     timings: dict[str, float] = {}
     # A resumed run skips finished steps; keep the times they took when they ran.
@@ -168,19 +176,24 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     results = []
     for policy in policies:
         for task in TEST_TASKS[robot]:
-            start, done_before = time.perf_counter(), evaluation_finished(out / "eval" / policy / task, checkpoints[policy])
+            overrides = sarnn_overrides if policy in POLICIES else None
+            start = time.perf_counter()
+            done_before = evaluation_finished(out / "eval" / policy / task, checkpoints[policy], flag_values(overrides))
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed,
-                              out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet)
+                              out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet,
+                              policy_overrides=overrides)
             timed(f"eval_{policy}_{task}_s", done_before, start)
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
-    md_path, json_path = write_tables(results, out, TABLE_NAMES[robot])
+    note = ("The SARNN policies were evaluated with "
+            + ", ".join(f"`--policy.{k}={v}`" for k, v in flag_values(sarnn_overrides).items()) + ".") if sarnn_overrides else ""
+    md_path, json_path = write_tables(results, out, TABLE_NAMES[robot], note=note)
     if learning_curve:  # the SARNN runs keep every save; the baselines only their last
         points = [point for policy in policies if policy in POLICIES
                   for point in evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], budget.trials,
-                                              seed, out / "curve", results, quiet=quiet)]
+                                              seed, out / "curve", results, quiet=quiet, policy_overrides=sarnn_overrides)]
         print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, out)))}")
     print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
     profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
@@ -210,11 +223,21 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                                              "policies": run_policies, "timings_s": previous | timings}, indent=2))
+                                              "policies": run_policies, "sarnn_eval_overrides": sarnn_overrides or {},
+                                              "timings_s": previous | timings}, indent=2))
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
     return results
+
+
+def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
+    """The SARNN inference settings asked for on the command line (none: the checkpoints' own)."""
+    if args.measured_input_weight is None:
+        return {}
+    if not 0.0 <= args.measured_input_weight <= 1.0:
+        raise SystemExit(f"lerobot-hdpl reproduce: --measured-input-weight must be in [0, 1]; got {args.measured_input_weight}")
+    return {"measured_input_weight": args.measured_input_weight}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -224,7 +247,8 @@ def run(args: argparse.Namespace) -> int:
                                  input_noise_std=args.input_noise_std if args.input_noise_std is not None else budget.input_noise_std)
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
-                  eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve)
+                  eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
+                  sarnn_overrides=sarnn_eval_overrides(args))
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

@@ -239,6 +239,38 @@ def test_training_input_noise_reaches_lerobot_train_from_the_command_line(monkey
     assert "--policy.input_noise_std=0.0" in reproduce.train_arguments("airec", budgets[1])
 
 
+def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_in_the_table(tmp_path, monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.experiments.tables import ConditionResult
+
+    class Evaluated(Exception):
+        """Raised where the run goes on to time and draw the policies: not this test's business."""
+
+    evaluations = []
+
+    def fake_evaluate(checkpoint, robot, policy, task, trials, seed, out_dir, policy_overrides=None, **kw):
+        evaluations.append((policy, policy_overrides))
+        return ConditionResult(robot, policy, task, outcomes=["fail"] * trials, both_reached=[False] * trials)
+
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)  # the dataset's collect
+    monkeypatch.setattr(reproduce, "train", lambda policy, *a, **kw: tmp_path / policy / "pretrained_model")
+    monkeypatch.setattr(reproduce, "evaluate", fake_evaluate)
+    monkeypatch.setattr(reproduce, "cached_profile", lambda *a, **kw: (_ for _ in ()).throw(Evaluated()))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    args = parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--measured-input-weight", "0.8",
+                              "--policies", "hierarchical_sarnn", "act"])
+    with pytest.raises(Evaluated):
+        reproduce.run(args)
+    assert {(p, tuple((o or {}).items())) for p, o in evaluations} == {
+        ("hierarchical_sarnn", (("measured_input_weight", 0.8),)), ("act", ())}
+    assert "`--policy.measured_input_weight=0.8`" in (tmp_path / "airec" / "table2_airec.md").read_text()
+    with pytest.raises(SystemExit, match="must be in \\[0, 1\\]; got 1.5"):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--measured-input-weight", "1.5"]))
+
+
 def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):
     import lerobot_hdpl.experiments.pipeline as pipeline
     from lerobot_hdpl import reproduce

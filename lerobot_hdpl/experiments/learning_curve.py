@@ -40,8 +40,10 @@ def saved_checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
 
 
 def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...], trials: int, seed: int,
-                   out_dir: Path, final: list[ConditionResult], quiet: bool = False) -> list[CurvePoint]:
-    """Evaluate each save of `run_dir` on `tasks` (resumable); the final save reuses `final`."""
+                   out_dir: Path, final: list[ConditionResult], quiet: bool = False,
+                   policy_overrides: dict[str, object] | None = None) -> list[CurvePoint]:
+    """Evaluate each save of `run_dir` on `tasks` (resumable, with `policy_overrides` as lerobot-eval
+    flags); the final save reuses `final`."""
     final_id = checkpoint_id(run_dir / "checkpoints" / "last" / "pretrained_model")
     points = []
     for step, pretrained in saved_checkpoints(run_dir):
@@ -50,7 +52,7 @@ def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...
         else:
             print(f"[reproduce] {robot}: learning curve, {policy} at step {step}", flush=True)
             results = [evaluate(pretrained, robot, policy, task, trials, seed, out_dir / policy / f"{step:06d}" / task,
-                                quiet=quiet) for task in tasks]
+                                quiet=quiet, policy_overrides=policy_overrides) for task in tasks]
         points.append(CurvePoint(policy, step, {r.task: r.counts() for r in results},
                                  sum(r.counts()["success"] for r in results), sum(r.trials for r in results)))
     return points

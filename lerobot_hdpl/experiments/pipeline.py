@@ -214,7 +214,7 @@ def evaluate(
     overrides) is read back instead of being redone.
     """
     outcome_log = output_dir / "outcomes.jsonl"
-    overrides = {k: str(v).lower() if isinstance(v, bool) else str(v) for k, v in (policy_overrides or {}).items()}
+    overrides = flag_values(policy_overrides)
     if not evaluation_finished(output_dir, checkpoint, overrides):
         if output_dir.exists():
             shutil.rmtree(output_dir)
@@ -238,6 +238,11 @@ def evaluate(
                                                           "checkpoint_id": checkpoint_id(checkpoint),
                                                           "policy_overrides": overrides}))
     return read_outcomes(output_dir, robot, policy_name, task, trials)
+
+
+def flag_values(settings: dict[str, object] | None) -> dict[str, str]:
+    """Settings as the values of LeRobot's command-line flags (booleans lower case), as markers record them."""
+    return {k: str(v).lower() if isinstance(v, bool) else str(v) for k, v in (settings or {}).items()}
 
 
 def evaluation_finished(output_dir: Path, checkpoint: Path, policy_overrides: dict[str, str] | None = None) -> bool:

@@ -114,10 +114,10 @@ def markdown_table(results: list[ConditionResult]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_tables(results: list[ConditionResult], out_dir: Path, name: str) -> tuple[Path, Path]:
-    """Write `<name>.md` and `<name>.json` under out_dir; returns both paths."""
+def write_tables(results: list[ConditionResult], out_dir: Path, name: str, note: str = "") -> tuple[Path, Path]:
+    """Write `<name>.md` (with `note` under the table) and `<name>.json` under out_dir; returns both paths."""
     out_dir.mkdir(parents=True, exist_ok=True)
     md_path, json_path = out_dir / f"{name}.md", out_dir / f"{name}.json"
-    md_path.write_text(markdown_table(results))
+    md_path.write_text(markdown_table(results) + (f"\n{note}\n" if note else ""))
     json_path.write_text(json.dumps([r.to_json() for r in results], indent=2))
     return md_path, json_path
