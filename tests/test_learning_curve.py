@@ -22,7 +22,8 @@ def test_every_save_is_evaluated_on_every_condition_and_the_final_one_reuses_the
     run = _run(tmp_path, (250, 1000, 500, 750), last=1000)
     calls = []
 
-    def fake_evaluate(checkpoint, robot, policy, task, trials, seed, output_dir, quiet=False):
+    def fake_evaluate(checkpoint, robot, policy, task, trials, seed, output_dir, quiet=False, policy_overrides=None):
+        assert policy_overrides == {"measured_input_weight": 0.8}  # the table's inference settings
         calls.append((checkpoint.parent.name, task, trials, seed, output_dir))
         successes = int(checkpoint.parent.name) // 250 - 1  # 0, 1, 2 successes at steps 250, 500, 750
         return ConditionResult(robot, policy, task, ["success"] * successes + ["fail"] * (trials - successes))
@@ -30,7 +31,8 @@ def test_every_save_is_evaluated_on_every_condition_and_the_final_one_reuses_the
     monkeypatch.setattr(learning_curve, "evaluate", fake_evaluate)
     final = [ConditionResult("airec", "hierarchical_sarnn", task, ["success"] * 8 + ["fall"] * 2) for task in ("blue", "white")]
     final.append(ConditionResult("airec", "single_sarnn", "blue", ["fail"] * 10))  # another policy's row: not used
-    points = evaluate_curve("hierarchical_sarnn", "airec", run, ("blue", "white"), 10, 1000, tmp_path / "curve", final)
+    points = evaluate_curve("hierarchical_sarnn", "airec", run, ("blue", "white"), 10, 1000, tmp_path / "curve", final,
+                            policy_overrides={"measured_input_weight": 0.8})
 
     assert [p.step for p in points] == [250, 500, 750, 1000]  # by step, not by folder order
     assert [(name, task) for name, task, *_ in calls] == [(f"{s:06d}", t) for s in (250, 500, 750) for t in ("blue", "white")]
