@@ -67,8 +67,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
                              "0.1 as the reference's); a folder trained with another value is refused: give it its own --out")
     parser.add_argument("--measured-input-weight", type=float, default=None,
-                        help="evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
-                             "W x measured + (1 - W) x predicted inputs; default: the policies' 1.0); give it its own --out")
+                        help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
+                             "W x measured + (1 - W) x predicted inputs; default: the policies' 1.0); the tables go to "
+                             "<out>/<robot>/measured_input_weight_W/, beside the default ones")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -119,7 +120,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
-    that their evaluations and learning curves run with (`--policy.<field>=<value>` of lerobot-eval).
+    that their evaluations and learning curves run with (`--policy.<field>=<value>` of lerobot-eval),
+    into a folder of their own (`<settings>/`: evaluations, tables, comparison, curve), beside the
+    default evaluations of the same checkpoints.
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -173,33 +176,41 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         checkpoints = dict(zip(policies, pool.map(train_policy, policies), strict=True))
 
+    # Evaluations with other SARNN inference settings sit beside the default ones: the SARNN
+    # evaluations, tables, comparison and curve under out/<settings>/, the baselines' shared.
+    variant = "_".join(f"{k}_{v}" for k, v in flag_values(sarnn_overrides).items())
+    report_dir = out / variant if variant else out
+
+    def eval_dir(policy: str) -> Path:
+        return (report_dir if policy in POLICIES else out) / "eval" / policy
+
     results = []
     for policy in policies:
+        overrides = sarnn_overrides if policy in POLICIES else None
         for task in TEST_TASKS[robot]:
-            overrides = sarnn_overrides if policy in POLICIES else None
             start = time.perf_counter()
-            done_before = evaluation_finished(out / "eval" / policy / task, checkpoints[policy], flag_values(overrides))
+            done_before = evaluation_finished(eval_dir(policy) / task, checkpoints[policy], flag_values(overrides))
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
-            result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed,
-                              out / "eval" / policy / task, batch_size=eval_batch_size, quiet=quiet,
-                              policy_overrides=overrides)
-            timed(f"eval_{policy}_{task}_s", done_before, start)
+            result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed, eval_dir(policy) / task,
+                              batch_size=eval_batch_size, quiet=quiet, policy_overrides=overrides)
+            timed(f"eval_{policy}_{task}{'.' + variant if overrides else ''}_s", done_before, start)
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     note = ("The SARNN policies were evaluated with "
-            + ", ".join(f"`--policy.{k}={v}`" for k, v in flag_values(sarnn_overrides).items()) + ".") if sarnn_overrides else ""
-    md_path, json_path = write_tables(results, out, TABLE_NAMES[robot], note=note)
+            + ", ".join(f"`--policy.{k}={v}`" for k, v in flag_values(sarnn_overrides).items()) + ".") if variant else ""
+    md_path, json_path = write_tables(results, report_dir, TABLE_NAMES[robot], note=note)
     if learning_curve:  # the SARNN runs keep every save; the baselines only their last
         points = [point for policy in policies if policy in POLICIES
                   for point in evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], budget.trials,
-                                              seed, out / "curve", results, quiet=quiet, policy_overrides=sarnn_overrides)]
-        print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, out)))}")
+                                              seed, report_dir / "curve", results, quiet=quiet,
+                                              policy_overrides=sarnn_overrides)]
+        print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, report_dir)))}")
     print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
     profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
-    comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], out)
+    comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
     figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
                     "lift_heights.png"]
     sources_path = out / "figures" / "checkpoints.json"
@@ -223,8 +234,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                                              "policies": run_policies, "sarnn_eval_overrides": sarnn_overrides or {},
-                                              "timings_s": previous | timings}, indent=2))
+                                              "policies": run_policies, "timings_s": previous | timings}, indent=2))
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")

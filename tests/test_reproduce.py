@@ -251,7 +251,7 @@ def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_i
     evaluations = []
 
     def fake_evaluate(checkpoint, robot, policy, task, trials, seed, out_dir, policy_overrides=None, **kw):
-        evaluations.append((policy, policy_overrides))
+        evaluations.append((policy, policy_overrides, out_dir))
         return ConditionResult(robot, policy, task, outcomes=["fail"] * trials, both_reached=[False] * trials)
 
     monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)  # the dataset's collect
@@ -264,9 +264,12 @@ def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_i
                               "--policies", "hierarchical_sarnn", "act"])
     with pytest.raises(Evaluated):
         reproduce.run(args)
-    assert {(p, tuple((o or {}).items())) for p, o in evaluations} == {
-        ("hierarchical_sarnn", (("measured_input_weight", 0.8),)), ("act", ())}
-    assert "`--policy.measured_input_weight=0.8`" in (tmp_path / "airec" / "table2_airec.md").read_text()
+    assert {(p, tuple((o or {}).items()), d.relative_to(tmp_path / "airec").parts[:-1]) for p, o, d in evaluations} == {
+        ("hierarchical_sarnn", (("measured_input_weight", 0.8),), ("measured_input_weight_0.8", "eval", "hierarchical_sarnn")),
+        ("act", (), ("eval", "act"))}  # beside the default evaluations; the baselines' are shared
+    table = tmp_path / "airec" / "measured_input_weight_0.8" / "table2_airec.md"
+    assert "`--policy.measured_input_weight=0.8`" in table.read_text()
+    assert not (tmp_path / "airec" / "table2_airec.md").exists()  # the default table is not overwritten
     with pytest.raises(SystemExit, match="must be in \\[0, 1\\]; got 1.5"):
         reproduce.run(parser.parse_args(["--robot", "airec", "--measured-input-weight", "1.5"]))
 
