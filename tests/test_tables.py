@@ -27,12 +27,15 @@ def test_counts_follow_the_paper_columns_and_reject_unknown_outcomes():
 
 
 def test_markdown_and_json_put_the_paper_beside_ours(tmp_path):
-    results = [ConditionResult("airec", "single_sarnn", "white", outcomes=["fail"] * 9 + ["success"], both_reached=[False] * 10)]
+    results = [ConditionResult("airec", "single_sarnn", "white", outcomes=["fail"] * 9 + ["success"],
+                               both_reached=[True] * 4 + [False] * 6, lifted=[True] * 3 + [False] * 7)]
     table = markdown_table(results)
-    assert "| single_sarnn | white | 1/10 | 0/10 | 9/10 |" in table
+    # success / fall / fail, both reached, lifted (the fails that lifted the box are told apart)
+    assert "| single_sarnn | white | 1/10 | 0/10 | 9/10 | 4/10 | 3/10 |" in table
     assert "0/10 / 0/10 / 10/10" in table  # Table II: single LSTM, white box
     md_path, json_path = write_tables(results, tmp_path, "table2")
     row = json.loads(json_path.read_text())[0]
     assert row["counts"] == {"success": 1, "fall": 0, "fail": 9}
+    assert (row["both_reached"], row["lifted"]) == (4, 3)
     assert row["paper_counts"] == {"success": 0, "fall": 0, "fail": 10}
     assert md_path.read_text() == table

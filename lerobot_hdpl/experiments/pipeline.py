@@ -284,7 +284,8 @@ def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, tri
     lerobot_successes = round(overall["pc_success"] * overall["n_episodes"] / 100)
     result = ConditionResult(robot, policy_name, task,
                              outcomes=[r["outcome"] for r in records],
-                             both_reached=[bool(r.get("both_reached", False)) for r in records])
+                             both_reached=[bool(r.get("both_reached", False)) for r in records],
+                             lifted=[bool(r.get("lifted", False)) for r in records])
     ours = result.counts()["success"]
     if ours != lerobot_successes:
         raise RuntimeError(f"{output_dir}: outcome log has {ours} successes but lerobot-eval counted {lerobot_successes}")

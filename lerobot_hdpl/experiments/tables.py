@@ -58,6 +58,8 @@ class ConditionResult:
     task: str
     outcomes: list[str] = field(default_factory=list)
     both_reached: list[bool] = field(default_factory=list)
+    lifted: list[bool] = field(default_factory=list)
+    """Per trial: the box came 3 cm off the table while both hands held it (whatever happened next)."""
 
     @property
     def trials(self) -> int:
@@ -83,6 +85,7 @@ class ConditionResult:
             "success_rate": counts["success"] / self.trials if self.trials else float("nan"),
             "success_wilson95": [low, high],
             "both_reached": sum(self.both_reached),
+            "lifted": sum(self.lifted),
             "paper_counts": dict(zip(OUTCOMES[self.robot], paper, strict=True)) if paper else None,
             "paper_trials": PAPER_TRIALS if paper else None,
         }
@@ -94,7 +97,10 @@ def markdown_table(results: list[ConditionResult]) -> str:
         return ""
     robot = results[0].robot
     names = OUTCOMES[robot]
-    header = ["policy", "condition", *names, "both reached", "success 95% CI", "paper (" + " / ".join(names) + ")"]
+    # "lifted" shows what "fail" hides: a box lifted and held with both hands, then put down too far
+    # from its start (more than 5 cm) counts as a fail, as does a box never grasped.
+    header = ["policy", "condition", *names, "both reached", "lifted", "success 95% CI",
+              "paper (" + " / ".join(names) + ")"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for result in results:
         row = result.to_json()
@@ -107,6 +113,7 @@ def markdown_table(results: list[ConditionResult]) -> str:
             result.task,
             *[f"{counts[n]}/{result.trials}" for n in names],
             f"{row['both_reached']}/{result.trials}",
+            f"{row['lifted']}/{result.trials}",
             f"{low:.2f}-{high:.2f}",
             paper_cell,
         ]
