@@ -26,7 +26,8 @@ def _profile(name, parameters):
 def test_rows_join_each_policys_profile_training_time_and_outcomes_per_condition(tmp_path):
     results = [
         ConditionResult("airec", "hierarchical_sarnn", "untrained", ["success", "fall", "fail"], [True, True, False]),
-        ConditionResult("airec", "hierarchical_sarnn", "blue", ["success", "success", "fail"], [True, True, True]),
+        ConditionResult("airec", "hierarchical_sarnn", "blue", ["success", "success", "fail"], [True, True, True],
+                        lifted=[True, True, False]),
         ConditionResult("airec", "act", "untrained", ["fail", "fail", "fall"], [False, False, True]),
     ]
     profiles = {"hierarchical_sarnn": _profile("hierarchical_sarnn", 84_514), "act": _profile("act", 51_584_908)}
@@ -34,7 +35,7 @@ def test_rows_join_each_policys_profile_training_time_and_outcomes_per_condition
 
     assert [r["policy"] for r in rows] == ["hierarchical_sarnn", "act"]
     hier, act = rows
-    assert hier["conditions"]["blue"] == {"success": 2, "fall": 0, "fail": 1, "trials": 3, "both_reached": 3}
+    assert hier["conditions"]["blue"] == {"success": 2, "fall": 0, "fail": 1, "trials": 3, "both_reached": 3, "lifted": 2}
     assert (hier["success_total"], hier["trials_total"]) == (3, 6)
     assert (act["success_total"], act["trials_total"], act["train_s"]) == (0, 3, None)
 

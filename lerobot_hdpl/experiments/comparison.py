@@ -96,7 +96,8 @@ def comparison_rows(results: list[ConditionResult], profiles: dict[str, PolicyPr
         mine = [r for r in results if r.policy == name]
         rows.append(asdict(profile) | {
             "train_s": train_s.get(name),
-            "conditions": {r.task: r.counts() | {"trials": r.trials, "both_reached": sum(r.both_reached)} for r in mine},
+            "conditions": {r.task: r.counts() | {"trials": r.trials, "both_reached": sum(r.both_reached),
+                                                 "lifted": sum(r.lifted)} for r in mine},
             "success_total": sum(r.counts()["success"] for r in mine),
             "trials_total": sum(r.trials for r in mine),
         })
