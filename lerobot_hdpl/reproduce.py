@@ -104,7 +104,7 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
 def train_arguments(robot: str, budget: Budget) -> list[str]:
     """lerobot-train flags both policies share: whole episodes from their first frame (full BPTT),
     the point loss ramped in over the first third of training, the local dataset read offline."""
-    recipe = {k: str(v).lower() if isinstance(v, bool) else v for k, v in sarnn_recipe(robot, budget).items()}
+    recipe = flag_values(sarnn_recipe(robot, budget))
     return [
         *(f"--{key}={value}" for key, value in recipe.items() if key.startswith("policy.")),
         f"--policy.point_loss_ramp_steps={max(1, budget.steps // 3)}",
