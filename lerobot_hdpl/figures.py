@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lerobot_hdpl.envs.task import LIFT_MIN_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
@@ -146,8 +147,8 @@ def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
     return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
 
 
-LIFT_RISE_M = 0.03
-"""A hand has lifted once it is this far above the lowest point it came down to."""
+LIFT_RISE_M = LIFT_MIN_M
+"""A hand has lifted once it is this far above the lowest point it came down to (the task's lift height)."""
 LIFT_DESCENT_M = 0.05
 """... and that lowest point is at least this far below where the hand started (it went down to the box)."""
 

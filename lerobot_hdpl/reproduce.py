@@ -178,7 +178,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     # Evaluations with other SARNN inference settings sit beside the default ones: the SARNN
     # evaluations, tables, comparison and curve under out/<settings>/, the baselines' shared.
-    variant = "_".join(f"{k}_{v}" for k, v in flag_values(sarnn_overrides).items())
+    override_flags = flag_values(sarnn_overrides)
+    variant = "_".join(f"{k}_{v}" for k, v in override_flags.items())
     report_dir = out / variant if variant else out
 
     def eval_dir(policy: str) -> Path:
@@ -198,7 +199,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     note = ("The SARNN policies were evaluated with "
-            + ", ".join(f"`--policy.{k}={v}`" for k, v in flag_values(sarnn_overrides).items()) + ".") if variant else ""
+            + ", ".join(f"`--policy.{k}={v}`" for k, v in override_flags.items()) + ".") if variant else ""
     md_path, json_path = write_tables(results, report_dir, TABLE_NAMES[robot], note=note)
     if learning_curve:  # the SARNN runs keep every save; the baselines only their last
         points = [point for policy in policies if policy in POLICIES

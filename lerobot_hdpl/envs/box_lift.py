@@ -370,7 +370,7 @@ class BoxLiftEnv(gym.Env):
         """Heights above the table top (m) of the left hand, the right hand and the box's bottom face
         (privileged, for figures: whether the two hands lift together)."""
         hands = self.data.site_xpos[self._hand_site_ids, 2]
-        box_bottom = self.data.qpos[self._box_qpos + 2] - self.condition.height_m / 2.0
+        box_bottom = self.box_pos[2] - self.condition.height_m / 2.0
         return np.array([*hands, box_bottom]) - self.table_top_z
 
     def render(self):
