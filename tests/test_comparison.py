@@ -42,8 +42,8 @@ def test_rows_join_each_policys_profile_training_time_and_outcomes_per_condition
     table = comparison_markdown("airec", rows, TEST_TASKS["airec"])
     lines = table.splitlines()
     assert lines[0].startswith("| policy | parameters | training time |") and "blue (success / fall / fail)" in lines[0]
-    assert lines[2] == ("| hierarchical_sarnn | 0.08M | 43 min | 1.50 / 40.00 / 3.25 | 1 / 1 / 1 of 3 | n/a "
-                        "| 2 / 0 / 1 of 3 | n/a | 3/6 |")
+    assert lines[2] == ("| hierarchical_sarnn | 0.08M | 43 min | 1.50 / 40.00 / 3.25 | 1 / 1 / 1 of 3, 0 lifted | n/a "
+                        "| 2 / 0 / 1 of 3, 2 lifted | n/a | 3/6 |")
     assert lines[3].startswith("| act | 51.58M | n/a |") and lines[3].endswith("| 0/3 |")
 
     md_path, json_path, png_path = write_comparison("airec", rows, TEST_TASKS["airec"], tmp_path)

@@ -105,7 +105,9 @@ def comparison_rows(results: list[ConditionResult], profiles: dict[str, PolicyPr
 
 
 def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) -> str:
-    """Markdown: parameters, training time, latency, then success (and the robot's failure classes) per condition."""
+    """Markdown: parameters, training time, latency, then success (and the robot's failure classes) per
+    condition, with how many trials lifted the box with both hands (a "fail" that lifted it put it
+    down off target; one that did not never got a grasp)."""
     names = OUTCOMES[robot]
     header = ["policy", "parameters", "training time", "latency p50 / p99 / mean (ms)",
               *[f"{task} ({' / '.join(names)})" for task in tasks], "success, all conditions"]
@@ -116,7 +118,8 @@ def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) ->
                  f"{row['latency_p50_ms']:.2f} / {row['latency_p99_ms']:.2f} / {row['latency_mean_ms']:.2f}"]
         for task in tasks:
             counts = row["conditions"].get(task)
-            cells.append(" / ".join(str(counts[n]) for n in names) + f" of {counts['trials']}" if counts else "n/a")
+            cells.append(" / ".join(str(counts[n]) for n in names) + f" of {counts['trials']}, {counts['lifted']} lifted"
+                         if counts else "n/a")
         cells.append(f"{row['success_total']}/{row['trials_total']}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
