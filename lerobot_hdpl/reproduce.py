@@ -246,8 +246,12 @@ def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
     """The SARNN inference settings asked for on the command line (none: the checkpoints' own)."""
     if args.measured_input_weight is None:
         return {}
-    if not 0.0 <= args.measured_input_weight <= 1.0:
-        raise SystemExit(f"lerobot-hdpl reproduce: --measured-input-weight must be in [0, 1]; got {args.measured_input_weight}")
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import check_measured_input_weight
+
+    try:
+        check_measured_input_weight(args.measured_input_weight)
+    except ValueError as error:
+        raise SystemExit(f"lerobot-hdpl reproduce: --measured-input-weight: {error}") from None
     return {"measured_input_weight": args.measured_input_weight}
 
 

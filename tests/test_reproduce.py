@@ -270,7 +270,7 @@ def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_i
     table = tmp_path / "airec" / "measured_input_weight_0.8" / "table2_airec.md"
     assert "`--policy.measured_input_weight=0.8`" in table.read_text()
     assert not (tmp_path / "airec" / "table2_airec.md").exists()  # the default table is not overwritten
-    with pytest.raises(SystemExit, match="must be in \\[0, 1\\]; got 1.5"):
+    with pytest.raises(SystemExit, match=r"--measured-input-weight: .*must be in \[0, 1\].*got 1.5"):
         reproduce.run(parser.parse_args(["--robot", "airec", "--measured-input-weight", "1.5"]))
 
 
@@ -343,3 +343,4 @@ def test_demo_trains_the_hierarchical_policy_with_the_demo_budget_and_its_overri
     assert (robot, kw["policies"]) == ("tomm", ["hierarchical_sarnn"])
     assert budget.steps == 7 and budget.trials == BUDGETS["demo"].trials
     assert (budget.learning_rate, budget.batch_size) == (BUDGETS["demo"].learning_rate, BUDGETS["demo"].batch_size)
+

@@ -28,6 +28,12 @@ def _halves(n: int, what: str) -> tuple[list[int], list[int]]:
     return list(range(n // 2)), list(range(n // 2, n))
 
 
+def check_measured_input_weight(weight: float) -> None:
+    """Refuse a `measured_input_weight` outside [0, 1]; `reproduce` calls it before it trains anything."""
+    if not 0.0 <= weight <= 1.0:
+        raise ValueError(f"measured_input_weight must be in [0, 1] (a mix of measured and predicted inputs); got {weight}")
+
+
 @dataclass
 class SarnnConfigBase(PreTrainedConfig):
     """Fields shared by the hierarchical and the single SARNN policy.
@@ -148,11 +154,7 @@ class SarnnConfigBase(PreTrainedConfig):
             raise ValueError(
                 f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
             )
-        if not 0.0 <= self.measured_input_weight <= 1.0:
-            raise ValueError(
-                f"measured_input_weight must be in [0, 1] (a mix of measured and predicted inputs); "
-                f"got {self.measured_input_weight}"
-            )
+        check_measured_input_weight(self.measured_input_weight)
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
 
