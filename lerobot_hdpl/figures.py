@@ -17,6 +17,11 @@ states, attention points and predictions are kept:
   over the first episode that dropped the box, if one did), each beside the scripted
   demonstrator's episode of the same seed, with the step at which each hand lifts: whether the two
   arms lift together. Not a figure of the paper; it shows why AIREC grasps fall.
+- sideways_drift.png: the box's sideways offset from where it stood over every episode above,
+  coloured by outcome, against the put-back tolerance; and a push test on the untaught condition:
+  the held box pushed sideways for 0.4 s (experiments/disturbance.py), by the policy and by the
+  demonstrator on the same seed: does the controller bring it back? Not a figure of the paper; it
+  shows why lifted boxes are put down off target.
 
 Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
 it reads the policy's internal states, which no LeRobot command exposes.
@@ -30,10 +35,15 @@ from pathlib import Path
 
 import numpy as np
 
-from lerobot_hdpl.envs.task import LIFT_MIN_M
+from lerobot_hdpl.envs.task import LIFT_MIN_M, PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
+from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
+
+FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
+                "lift_heights.png", "sideways_drift.png")
+"""What `run` writes into --out (fig8_hier_vs_single.png only with --baseline)."""
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
 FIGURE_TASKS = {"tomm": ("box_26cm", "box_32cm", "box_22cm"), "airec": ("fabric", "cardboard", "blue", "white", "untrained")}
@@ -53,25 +63,27 @@ class Rollout:
     predicted_state: np.ndarray  # (T, S): predicted at step t for step t + 1
     trace: dict[str, np.ndarray]  # (T, ...) per key
     heights: np.ndarray  # (T, 3): left hand, right hand, box bottom above the table (m), privileged
+    box_offsets: np.ndarray  # (T, 2): the box's horizontal offset from where it stood (m), privileged
 
 
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
     """One closed-loop episode of a SARNN policy, keeping its internal states at every step."""
     from lerobot.utils.constants import OBS_STATE
 
-    lefts, rights, measured, heights = [], [], [], []
+    lefts, rights, measured, heights, offsets = [], [], [], [], []
 
     def keep(obs: dict, batch: dict, _seconds: float, env) -> None:
         lefts.append(obs["pixels"]["left"])
         rights.append(obs["pixels"]["right"])
         measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
         heights.append(env.heights)
+        offsets.append(env.box_pos[:2] - env.box_start_pos[:2])
 
     policy.record_trace = True  # cleared by the episode's reset, appended to by every select_action
     info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
     return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
-                   np.stack(measured), trace["state_pred"], trace, np.stack(heights))
+                   np.stack(measured), trace["state_pred"], trace, np.stack(heights), np.stack(offsets))
 
 
 def fig5_attention(run: Rollout, every: int = 15, scale: int = 3) -> np.ndarray:
@@ -197,6 +209,63 @@ def fig_lift_heights(runs: list[Rollout], robot: str, untaught: str) -> np.ndarr
     return vstack(rows)
 
 
+OUTCOME_COLOURS = {"success": PALETTE[2], "fall": PALETTE[1], "force_error": PALETTE[1], "fail": (150, 150, 150)}
+
+
+def _drift_panel(runs: list[Rollout]) -> np.ndarray:
+    tolerance = 100 * PUT_BACK_TOLERANCE_M
+    steps = np.arange(max(len(r.box_offsets) for r in runs))
+    series = [(steps, np.full(len(steps), sign * tolerance), "put-back tolerance" if sign > 0 else "", (0, 0, 0), True)
+              for sign in (1, -1)]
+    shown = set()
+    for run in runs:
+        label = "" if run.outcome in shown else run.outcome
+        shown.add(run.outcome)
+        series.append((np.arange(len(run.box_offsets)), 100 * run.box_offsets[:, 1], label,
+                       OUTCOME_COLOURS.get(run.outcome, PALETTE[0]), False))
+    ends = [f"{100 * abs(r.box_offsets[-1, 1]):.0f}" for r in runs if r.outcome == "fail"]
+    note = f"fails end {', '.join(ends)} cm off sideways" if ends else "no fails"
+    return line_plot(series, f"policy: box's sideways offset, {len(runs)} episodes", size=(300, 620),
+                     xlabel=f"step ({note})", ylabel="cm")
+
+
+def _push_panel(policy_push: SidePush, demo_push: SidePush, title: str) -> np.ndarray:
+    series = [(np.arange(len(p.offsets_m)), 100 * np.asarray(p.offsets_m), f"{who}: {p.summary()}", colour, False)
+              for p, who, colour in ((policy_push, "policy", PALETTE[0]), (demo_push, "demonstrator", PALETTE[3]))]
+    values = np.concatenate([s[1] for s in series])
+    span = np.array([values.min(), values.max()])
+    if policy_push.push_end is not None:  # the policy's push window, dashed
+        for edge in (policy_push.push_end - policy_push.steps, policy_push.push_end):
+            series.append((np.array([edge, edge]), span, "policy's push" if edge == policy_push.push_end else "",
+                           (0, 0, 0), True))
+    return line_plot(series, title, size=(300, 620), ylabel="cm")
+
+
+def fig_sideways_drift(runs: list[Rollout], policy_push: SidePush, demo_push: SidePush, push_task: str,
+                       seed: int) -> np.ndarray:
+    """The box's sideways offset over every episode (top), and the push test (bottom): the held box
+    pushed along +y by the policy's and by the demonstrator's grasp, same condition and seed."""
+    seconds = policy_push.steps / 10  # both robots run at 10 Hz
+    title = f"push {policy_push.force_n:.0f} N along +y for {seconds:.1f} s, {push_task} seed {seed}"
+    return vstack([_drift_panel(runs), _push_panel(policy_push, demo_push, title)])
+
+
+def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> tuple[SidePush, SidePush]:
+    """The push test of one episode: (the policy's, the demonstrator's on the same seed)."""
+    from lerobot_hdpl.envs.registry import ENVS
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    policy_push, demo_push = SidePush(PUSH_FORCE_N[robot]), SidePush(PUSH_FORCE_N[robot])
+    run_episode(policy, preprocessor, postprocessor, robot, task, seed,
+                on_step=lambda _obs, _batch, _seconds, env: policy_push(env))
+    env = ENVS[robot](task=task)
+    try:
+        run_expert_episode(env, seed, on_step=demo_push)
+    finally:
+        env.close()
+    return policy_push, demo_push
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=Path, required=True, help="hierarchical_sarnn checkpoint (pretrained_model folder)")
     parser.add_argument("--baseline", type=Path, default=None, help="single_sarnn checkpoint, for Fig. 8")
@@ -217,6 +286,8 @@ def run(args: argparse.Namespace) -> int:
         "fig7_pca_states.png": fig7_pca(runs),
         "lift_heights.png": fig_lift_heights(runs, args.robot, UNTAUGHT_TASK[args.robot]),
     }
+    pushes = push_test(policy, pre, post, args.robot, UNTAUGHT_TASK[args.robot], args.seed)
+    written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, UNTAUGHT_TASK[args.robot], args.seed)
     if args.baseline is not None:
         base, base_pre, base_post = load_policy(args.baseline)
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)

@@ -9,7 +9,8 @@
 3. evaluates each through the installed `lerobot-eval` on every test condition of the paper,
 4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`, and the
    comparison of all policies run so far (parameters, training time, latency, success),
-5. draws Figs. 5-8 and the hands' lift heights from the two SARNN checkpoints (`lerobot-hdpl figures`),
+5. draws Figs. 5-8, the hands' lift heights and the box's sideways drift (with a push test) from
+   the two SARNN checkpoints (`lerobot-hdpl figures`),
 6. with `--learning-curve`, evaluates every saved SARNN checkpoint the same way (success vs steps).
 
 Every step is resumable: a finished dataset, training or evaluation is not redone. Asking a finished
@@ -46,6 +47,7 @@ from lerobot_hdpl.experiments.pipeline import (
     training_finished,
 )
 from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, UNTAUGHT_TASK, ConditionResult, markdown_table, write_tables
+from lerobot_hdpl.figures import FIGURE_FILES
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
 """The paper's comparison; the default of --policies."""
@@ -212,11 +214,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
-    figure_files = ["fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
-                    "lift_heights.png"]
     sources_path = out / "figures" / "checkpoints.json"
     sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
-    drawn = [out / "figures" / f for f in figure_files]
+    drawn = [out / "figures" / f for f in FIGURE_FILES]
     drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else {}
     # A continued training redraws them (figures from before this list was kept: by their age).
     figures_current = all(f.exists() for f in drawn) and all(

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from lerobot_hdpl.experiments.pipeline import prune_superseded_checkpoints, read_outcomes
+from lerobot_hdpl.figures import FIGURE_FILES
 
 CLI = str(Path(sys.executable).parent / "lerobot-hdpl")
 
@@ -50,12 +51,11 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     figs = out / "tomm" / "figures"
     import cv2
 
-    shapes = {name: cv2.imread(str(figs / name)).shape for name in
-              ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
-               "lift_heights.png")}
+    shapes = {name: cv2.imread(str(figs / name)).shape for name in FIGURE_FILES}
     assert shapes["fig7_pca_states.png"][1] >= 3 * 360  # Left, Right and Union panels
     assert shapes["lift_heights.png"][1] >= 2 * 620  # the policy beside the demonstrator
     assert shapes["fig8_hier_vs_single.png"][1] >= 2 * 360  # hierarchical beside single
+    assert shapes["sideways_drift.png"][0] >= 2 * 300  # every episode's drift above the push test
 
     from lerobot_hdpl.figures import load_policy, rollout
 
@@ -71,6 +71,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert run.measured_state.shape == run.predicted_state.shape == (steps, 10)
     assert run.trace["union_c"].shape == (steps, 20) and run.trace["left_points"].shape == (steps, 5, 2)
     assert run.heights.shape == (steps, 3)  # left hand, right hand, box: for lift_heights.png
+    assert run.box_offsets.shape == (steps, 2) and np.all(np.abs(run.box_offsets[0]) < 1e-6)  # from where it stood
     assert np.all((run.trace["left_points"] >= 0) & (run.trace["left_points"] <= 1))
 
     # LeRobot's ACT and Diffusion Policy join the same folder: the SARNN runs are reused, the

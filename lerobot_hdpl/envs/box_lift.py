@@ -362,6 +362,16 @@ class BoxLiftEnv(gym.Env):
         return self._monitor.outcome if self._monitor else RUNNING
 
     @property
+    def lifted(self) -> bool:
+        """Both hands have held the box `LIFT_MIN_M` above its start (at some step of this episode)."""
+        return bool(self._monitor and self._monitor.lifted)
+
+    def push_box(self, force_n) -> None:
+        """Hold an external force (world frame, newtons, at the box's centre) on the box until it is
+        changed; reset() clears it. For disturbance tests (experiments/disturbance.py)."""
+        self.data.xfrc_applied[self._box_body, :3] = np.asarray(force_n, dtype=np.float64)
+
+    @property
     def box_pos(self) -> np.ndarray:
         return self.data.qpos[self._box_qpos : self._box_qpos + 3].copy()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -22,12 +23,13 @@ class Episode:
 
 
 def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False,
-                       action_noise: float = 0.0) -> Episode:
+                       action_noise: float = 0.0, on_step: Callable[[gym.Env], None] | None = None) -> Episode:
     """Reset with `seed` and follow `expert_action()` until the episode ends.
 
     `action_noise` > 0 adds independent Gaussian noise of that std (the action's units: metres for
     TOMM, radians for AIREC) to every command, drawn from `seed`: how much step-to-step jitter,
-    the kind a learned policy adds, the task tolerates."""
+    the kind a learned policy adds, the task tolerates. `on_step(unwrapped env)` is called before
+    each command is sent (a disturbance, e.g. experiments.disturbance.SidePush)."""
     obs, info = env.reset(seed=seed, options=options)
     base = env.unwrapped
     noise_rng = np.random.default_rng(seed)
@@ -37,6 +39,8 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     ep.states.append(obs["agent_pos"])
     ep.heights.append(base.heights)
     while True:
+        if on_step is not None:
+            on_step(base)
         action = base.expert_action()
         if action_noise > 0:
             action = (action + noise_rng.normal(0.0, action_noise, action.shape)).astype(action.dtype)

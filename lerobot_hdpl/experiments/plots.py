@@ -52,10 +52,12 @@ def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], tit
         text(img, f"{xv:.0f}", (min(px - label_w // 2, w - 2 - label_w), h - bottom + 14), 0.35)
     text(img, f"{title} [{ylabel}]" if ylabel else title, (left, 20), 0.5)
     text(img, xlabel, (w // 2 - 10, h - 8), 0.4)
-    # The legend sits top right, as far left as its longest label needs to stay inside the image.
-    longest = max(cv2.getTextSize(s[2], cv2.FONT_HERSHEY_SIMPLEX, 0.38, 1)[0][0] for s in series)
+    # The legend sits top right, as far left as its longest label needs to stay inside the image;
+    # a series with an empty label (one of many alike) has no entry.
+    longest = max((cv2.getTextSize(s[2], cv2.FONT_HERSHEY_SIMPLEX, 0.38, 1)[0][0] for s in series if s[2]), default=0)
     legend_x = max(left + 4, w - right - 30 - longest)
-    for i, (x, y, label, color, dashed) in enumerate(series):
+    row = 0
+    for x, y, label, color, dashed in series:
         pts = to_px(x, y)
         bgr = color[::-1]
         for j in range(len(pts) - 1):
@@ -65,9 +67,11 @@ def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], tit
         if not dashed and len(pts) <= 20:
             for point in pts:
                 cv2.circle(img, tuple(map(int, point)), 4, bgr, -1, cv2.LINE_AA)
-        ly = top + 14 + 14 * i
-        cv2.line(img, (legend_x, ly - 4), (legend_x + 20, ly - 4), bgr, 2)
-        text(img, label, (legend_x + 25, ly), 0.38)
+        if label:
+            ly = top + 14 + 14 * row
+            row += 1
+            cv2.line(img, (legend_x, ly - 4), (legend_x + 20, ly - 4), bgr, 2)
+            text(img, label, (legend_x + 25, ly), 0.38)
     return img[:, :, ::-1].copy()  # BGR drawing -> RGB image
 
 
