@@ -223,8 +223,9 @@ def _drift_panel(runs: list[Rollout]) -> np.ndarray:
         shown.add(run.outcome)
         series.append((np.arange(len(run.box_offsets)), 100 * run.box_offsets[:, 1], label,
                        OUTCOME_COLOURS.get(run.outcome, PALETTE[0]), False))
-    ends = [f"{100 * abs(r.box_offsets[-1, 1]):.0f}" for r in runs if r.outcome == "fail"]
-    note = f"fails end {', '.join(ends)} cm off sideways" if ends else "no fails"
+    ends = [100 * abs(r.box_offsets[-1, 1]) for r in runs if r.outcome == "fail"]
+    note = (f"{len(ends)} fails end {np.median(ends):.0f} cm (median), up to {max(ends):.0f} cm off sideways"
+            if ends else "no fails")
     return line_plot(series, f"policy: box's sideways offset, {len(runs)} episodes", size=(300, 620),
                      xlabel=f"step ({note})", ylabel="cm")
 
