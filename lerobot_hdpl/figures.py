@@ -18,10 +18,10 @@ states, attention points and predictions are kept:
   demonstrator's episode of the same seed, with the step at which each hand lifts: whether the two
   arms lift together. Not a figure of the paper; it shows why AIREC grasps fall.
 - sideways_drift.png: the box's sideways offset from where it stood over every episode above,
-  coloured by outcome, against the put-back tolerance; and a push test on the untaught condition:
-  the held box pushed sideways for 0.4 s (experiments/disturbance.py), by the policy and by the
-  demonstrator on the same seed: does the controller bring it back? Not a figure of the paper; it
-  shows why lifted boxes are put down off target.
+  coloured by outcome, against the put-back tolerance; and a push test on the first episode that
+  lifted the box (untaught condition first): the held box pushed sideways for 0.4 s
+  (experiments/disturbance.py), by the policy and by the demonstrator on the same seed: does the
+  controller bring it back? Not a figure of the paper; it shows where lifted boxes go astray.
 
 Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
 it reads the policy's internal states, which no LeRobot command exposes.
@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lerobot_hdpl.control import POLICY_PERIOD_S
 from lerobot_hdpl.envs.task import LIFT_MIN_M, PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
@@ -64,6 +65,7 @@ class Rollout:
     trace: dict[str, np.ndarray]  # (T, ...) per key
     heights: np.ndarray  # (T, 3): left hand, right hand, box bottom above the table (m), privileged
     box_offsets: np.ndarray  # (T, 2): the box's horizontal offset from where it stood (m), privileged
+    lifted: bool  # both hands held the box LIFT_MIN_M up at some step
 
 
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
@@ -83,7 +85,8 @@ def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: in
     info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
     return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
-                   np.stack(measured), trace["state_pred"], trace, np.stack(heights), np.stack(offsets))
+                   np.stack(measured), trace["state_pred"], trace, np.stack(heights), np.stack(offsets),
+                   bool(info["lifted"]))
 
 
 def fig5_attention(run: Rollout, every: int = 15, scale: int = 3) -> np.ndarray:
@@ -235,7 +238,7 @@ def _push_panel(policy_push: SidePush, demo_push: SidePush, title: str) -> np.nd
               for p, who, colour in ((policy_push, "policy", PALETTE[0]), (demo_push, "demonstrator", PALETTE[3]))]
     values = np.concatenate([s[1] for s in series])
     span = np.array([values.min(), values.max()])
-    if policy_push.push_end is not None:  # the policy's push window, dashed
+    if policy_push.push_end is not None:  # the policy's push window: its two edges
         for edge in (policy_push.push_end - policy_push.steps, policy_push.push_end):
             series.append((np.array([edge, edge]), span, "policy's push" if edge == policy_push.push_end else "",
                            (0, 0, 0), True))
@@ -246,7 +249,7 @@ def fig_sideways_drift(runs: list[Rollout], policy_push: SidePush, demo_push: Si
                        seed: int) -> np.ndarray:
     """The box's sideways offset over every episode (top), and the push test (bottom): the held box
     pushed along +y by the policy's and by the demonstrator's grasp, same condition and seed."""
-    seconds = policy_push.steps / 10  # both robots run at 10 Hz
+    seconds = policy_push.steps * POLICY_PERIOD_S
     title = f"push {policy_push.force_n:.0f} N along +y for {seconds:.1f} s, {push_task} seed {seed}"
     return vstack([_drift_panel(runs), _push_panel(policy_push, demo_push, title)])
 
@@ -287,8 +290,11 @@ def run(args: argparse.Namespace) -> int:
         "fig7_pca_states.png": fig7_pca(runs),
         "lift_heights.png": fig_lift_heights(runs, args.robot, UNTAUGHT_TASK[args.robot]),
     }
-    pushes = push_test(policy, pre, post, args.robot, UNTAUGHT_TASK[args.robot], args.seed)
-    written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, UNTAUGHT_TASK[args.robot], args.seed)
+    # The push needs a lifted box: the first untaught episode that lifted it, else any that did.
+    lifted = [r for r in untaught if r.lifted] + [r for r in runs if r.lifted]
+    pushed = (lifted or untaught)[0]
+    pushes = push_test(policy, pre, post, args.robot, pushed.task, pushed.seed)
+    written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, pushed.task, pushed.seed)
     if args.baseline is not None:
         base, base_pre, base_post = load_policy(args.baseline)
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)

@@ -2,8 +2,9 @@
 
 The scripted demonstrator commands joint targets fixed in the world: push the box while both hands
 hold it, and the arms' servos pull it back to where the targets put it. A learned policy that
-instead commands "a little past where my joints are now" re-bases on the pushed pose and keeps
-the offset; so it keeps every small sideways slip as well, and puts the box down off target.
+instead commanded "a little past where my joints are now" would re-base on the pushed pose and
+keep the offset, and with it every small sideways slip, putting the box down off target. The push
+tells the two apart.
 
 Both robots squeeze the box along the world y axis, so the push is along y. It starts a few steps
 after the box first counts as lifted (`envs.task.LIFT_MIN_M` up, held by both hands) and lasts a
@@ -18,8 +19,8 @@ import numpy as np
 
 
 PUSH_FORCE_N = {"airec": 40.0, "tomm": 10.0}
-"""Per robot, a push that moves the demonstrator's held box about 1-1.5 cm, and on TOMM stays well
-below the 30 N hand force limit (a 40 N push there stops the low-level controller)."""
+"""Per robot, a push that moves the demonstrator's held box 1-1.7 cm, and on TOMM stays well below
+the 30 N hand force limit (a 40 N push there stops the low-level controller)."""
 
 
 @dataclass
@@ -31,7 +32,7 @@ class SidePush:
     start_after_lift: int = 3
     """Control steps from the first lifted step to the push."""
     steps: int = 4
-    """Control steps the push lasts (0.4 s at 10 Hz)."""
+    """Control steps the push lasts (0.4 s at the policies' 10 Hz)."""
     lift_step: int | None = None
     """The step at which the box first counted as lifted (None: not yet, or never)."""
     offsets_m: list[float] = field(default_factory=list)
