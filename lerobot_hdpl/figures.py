@@ -213,6 +213,12 @@ def fig_lift_heights(runs: list[Rollout], robot: str, untaught: str) -> np.ndarr
 
 
 OUTCOME_COLOURS = {"success": PALETTE[2], "fall": PALETTE[1], "force_error": PALETTE[1], "fail": (150, 150, 150)}
+DRIFT_AXIS_CM = 15.0
+"""The sideways panels show +-15 cm (offsets beyond are drawn at the edge: a dropped box flies off)."""
+
+
+def _sideways_cm(offsets_m) -> np.ndarray:
+    return np.clip(100 * np.asarray(offsets_m, dtype=np.float64), -DRIFT_AXIS_CM, DRIFT_AXIS_CM)
 
 
 def _drift_panel(runs: list[Rollout]) -> np.ndarray:
@@ -224,25 +230,23 @@ def _drift_panel(runs: list[Rollout]) -> np.ndarray:
     for run in runs:
         label = "" if run.outcome in shown else run.outcome
         shown.add(run.outcome)
-        series.append((np.arange(len(run.box_offsets)), 100 * run.box_offsets[:, 1], label,
+        series.append((np.arange(len(run.box_offsets)), _sideways_cm(run.box_offsets[:, 1]), label,
                        OUTCOME_COLOURS.get(run.outcome, PALETTE[0]), False))
     ends = [100 * abs(r.box_offsets[-1, 1]) for r in runs if r.outcome == "fail"]
-    note = (f"{len(ends)} fails end {np.median(ends):.0f} cm (median), up to {max(ends):.0f} cm off sideways"
-            if ends else "no fails")
+    note = f"{len(ends)} fails end {np.median(ends):.0f} cm off (median), max {max(ends):.0f}" if ends else "no fails"
     return line_plot(series, f"policy: box's sideways offset, {len(runs)} episodes", size=(300, 620),
-                     xlabel=f"step ({note})", ylabel="cm")
+                     xlabel=f"step; {note}", ylabel="cm", y_range=(-DRIFT_AXIS_CM, DRIFT_AXIS_CM))
 
 
 def _push_panel(policy_push: SidePush, demo_push: SidePush, title: str) -> np.ndarray:
-    series = [(np.arange(len(p.offsets_m)), 100 * np.asarray(p.offsets_m), f"{who}: {p.summary()}", colour, False)
+    series = [(np.arange(len(p.offsets_m)), _sideways_cm(p.offsets_m), f"{who}: {p.summary()}", colour, False)
               for p, who, colour in ((policy_push, "policy", PALETTE[0]), (demo_push, "demonstrator", PALETTE[3]))]
-    values = np.concatenate([s[1] for s in series])
-    span = np.array([values.min(), values.max()])
+    span = np.array([-DRIFT_AXIS_CM, DRIFT_AXIS_CM])
     if policy_push.push_end is not None:  # the policy's push window: its two edges
         for edge in (policy_push.push_end - policy_push.steps, policy_push.push_end):
             series.append((np.array([edge, edge]), span, "policy's push" if edge == policy_push.push_end else "",
                            (0, 0, 0), True))
-    return line_plot(series, title, size=(300, 620), ylabel="cm")
+    return line_plot(series, title, size=(300, 620), ylabel="cm", y_range=(-DRIFT_AXIS_CM, DRIFT_AXIS_CM))
 
 
 def fig_sideways_drift(runs: list[Rollout], policy_push: SidePush, demo_push: SidePush, push_task: str,

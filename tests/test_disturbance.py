@@ -47,6 +47,10 @@ def test_the_push_starts_after_the_lift_lasts_its_steps_and_measures_what_is_lef
     assert push.summary(steps_after=10) == "pushed +3.0 cm, +1.0 cm left 10 steps later"
     assert push.displacement(steps_after=20)[1] is None  # past the episode's end
 
+    dropped = SidePush(force_n=40.0)
+    _drive(dropped, _FakeEnv(ys[:15], lifted_from=10))  # the episode ends during the push
+    assert dropped.displacement() is None and dropped.summary() == "the episode ended during the push"
+
 
 def test_an_episode_that_never_lifts_is_never_pushed():
     env = _FakeEnv([0.0] * 30, lifted_from=None)

@@ -69,9 +69,11 @@ class SidePush:
 
     def summary(self, steps_after: int = 10) -> str:
         """One line for a figure: the push's displacement and what is left of it later."""
+        if self.lift_step is None:
+            return "never lifted: not pushed"
         shift = self.displacement(steps_after)
         if shift is None:
-            return "never lifted: not pushed"
+            return "the episode ended during the push"
         moved, left = shift
         later = "the episode ended" if left is None else f"{100 * left:+.1f} cm left {steps_after} steps later"
         return f"pushed {100 * moved:+.1f} cm, {later}"
