@@ -105,7 +105,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=180, help="episode length (timed steps)")
     p.add_argument("--warmup", type=int, default=20)
-    p.add_argument("--act-calls", type=int, default=30)
+    p.add_argument("--act-calls", type=int, default=30, help="ACT chunk predictions timed (0: skip ACT)")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_policy_latency.json"))
     args = p.parse_args()
@@ -152,14 +152,15 @@ def main() -> None:
         "the reference SARNN's way of running",
     )
 
-    act = _act_policy()
-    n_params = sum(q.numel() for q in act.parameters())
-    with torch.no_grad():
-        record(
-            "LeRobot ACT predict_action_chunk",
-            _time_episode(act.predict_action_chunk, frames[: args.act_calls], 3),
-            f"{n_params / 1e6:.1f} M parameters, chunk {act.config.chunk_size}",
-        )
+    if args.act_calls > 0:  # 0 skips ACT (its resnet18 chunk is the slow part of this benchmark)
+        act = _act_policy()
+        n_params = sum(q.numel() for q in act.parameters())
+        with torch.no_grad():
+            record(
+                "LeRobot ACT predict_action_chunk",
+                _time_episode(act.predict_action_chunk, frames[: args.act_calls], 3),
+                f"{n_params / 1e6:.1f} M parameters, chunk {act.config.chunk_size}",
+            )
 
     # bf16 inference accuracy against fp32, same weights and inputs.
     fp32 = make_policy("hierarchical_sarnn", inference_bf16=False)
@@ -184,16 +185,17 @@ def main() -> None:
     ours = results["hierarchical_sarnn select_action fp32"]["p50_ms"]
     ours_bf16 = results["hierarchical_sarnn select_action bf16"]["p50_ms"]
     ref = results["per-step reference (fp32, NCHW, image decoding)"]["p50_ms"]
-    act_p50 = results["LeRobot ACT predict_action_chunk"]["p50_ms"]
     summary = {
         "speedup_fp32_vs_per_step_reference": ref / ours,
         "speedup_bf16_vs_per_step_reference": ref / ours_bf16,
-        "act_chunk_vs_ours_fp32": act_p50 / ours,
     }
-    print(
-        f"hierarchical_sarnn select_action is {ref / ours:.1f}x (fp32, default) / {ref / ours_bf16:.1f}x (bf16) "
-        f"faster than the per-step reference; one ACT chunk costs {act_p50 / ours:.0f}x one fp32 step"
-    )
+    line = (f"hierarchical_sarnn select_action is {ref / ours:.1f}x (fp32, default) / {ref / ours_bf16:.1f}x (bf16) "
+            "faster than the per-step reference")
+    if "LeRobot ACT predict_action_chunk" in results:
+        act_p50 = results["LeRobot ACT predict_action_chunk"]["p50_ms"]
+        summary["act_chunk_vs_ours_fp32"] = act_p50 / ours
+        line += f"; one ACT chunk costs {act_p50 / ours:.0f}x one fp32 step"
+    print(line)
     payload = {
         "load_average_1_5_15_min": os.getloadavg(),
         "cpu_count": os.cpu_count(),
