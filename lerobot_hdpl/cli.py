@@ -4,7 +4,7 @@ Subcommands:
   demo      scripted episodes of the sims, then a short collect -> train -> eval run
   collect   record the paper's demonstration protocol as a LeRobotDataset
   reproduce train and evaluate both policies and write the paper's tables
-  figures   draw the paper's figures (and the hands' lift heights) from a checkpoint
+  figures   draw the paper's figures (and the lift heights and sideways drift) from a checkpoint
 
 Each subcommand lives in the module that owns its idea; this file only wires them.
 """
@@ -20,7 +20,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("lerobot_hdpl.demo", "short end-to-end demo: scripted episodes, then collect -> train -> eval"),
     "collect": ("lerobot_hdpl.datasets.collect", "record the paper's demonstration protocol as a LeRobotDataset"),
     "reproduce": ("lerobot_hdpl.reproduce", "train and evaluate both policies, write Table I / Table II"),
-    "figures": ("lerobot_hdpl.figures", "draw the paper's Figs. 5-8 (and the hands' lift heights) from a checkpoint"),
+    "figures": ("lerobot_hdpl.figures", "draw the paper's Figs. 5-8 (and the hands' lift heights, the box's sideways drift) from a checkpoint"),
 }
 
 

@@ -39,7 +39,7 @@ from lerobot_hdpl.control import POLICY_PERIOD_S
 from lerobot_hdpl.envs.task import LIFT_MIN_M, PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
-from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
+from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
@@ -212,7 +212,6 @@ def fig_lift_heights(runs: list[Rollout], robot: str, untaught: str) -> np.ndarr
     return vstack(rows)
 
 
-OUTCOME_COLOURS = {"success": PALETTE[2], "fall": PALETTE[1], "force_error": PALETTE[1], "fail": (150, 150, 150)}
 DRIFT_AXIS_CM = 15.0
 """The sideways panels show +-15 cm (offsets beyond are drawn at the edge: a dropped box flies off)."""
 
@@ -231,7 +230,7 @@ def _drift_panel(runs: list[Rollout]) -> np.ndarray:
         label = "" if run.outcome in shown else run.outcome
         shown.add(run.outcome)
         series.append((np.arange(len(run.box_offsets)), _sideways_cm(run.box_offsets[:, 1]), label,
-                       OUTCOME_COLOURS.get(run.outcome, PALETTE[0]), False))
+                       OUTCOME_COLOURS[run.outcome], False))
     ends = [100 * abs(r.box_offsets[-1, 1]) for r in runs if r.outcome == "fail"]
     note = f"{len(ends)} fails end {np.median(ends):.0f} cm off (median), max {max(ends):.0f}" if ends else "no fails"
     return line_plot(series, f"policy: box's sideways offset, {len(runs)} episodes", size=(300, 620),

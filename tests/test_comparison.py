@@ -9,13 +9,13 @@ import pytest
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS
 from lerobot_hdpl.experiments.comparison import (
-    OUTCOME_COLOURS,
     PolicyProfile,
     comparison_chart,
     comparison_markdown,
     comparison_rows,
     write_comparison,
 )
+from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS
 from lerobot_hdpl.experiments.tables import TEST_TASKS, ConditionResult
 
 
@@ -59,10 +59,10 @@ def test_chart_bars_are_split_into_the_outcome_classes_in_proportion():
     ]
     image = comparison_chart("airec", rows, ("x",))
     plot = image[:, :-190]  # the legend's swatches sit right of the plot
-    is_success = np.all(plot == np.array(OUTCOME_COLOURS[0], np.uint8), axis=-1)
+    is_success = np.all(plot == np.array(OUTCOME_COLOURS["success"], np.uint8), axis=-1)
     bar_column = plot[:, int(is_success.sum(0).argmax())]  # one pixel column through the bar
     heights = {name: int(np.all(bar_column == np.array(colour, np.uint8), axis=-1).sum())
-               for name, colour in zip(("success", "fall", "fail"), OUTCOME_COLOURS)}
+               for name, colour in ((n, OUTCOME_COLOURS[n]) for n in ("success", "fall", "fail"))}
     assert abs(heights["success"] - 2 * heights["fall"]) <= 1 and abs(heights["fall"] - heights["fail"]) <= 1
     assert heights["fall"] > 10
 

@@ -125,20 +125,15 @@ def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) ->
     return "\n".join(lines) + "\n"
 
 
-# Outcome colours of the chart, in each robot's OUTCOMES order: success, the robot's failure
-# class (force error / fall), plain fail.
-OUTCOME_COLOURS = ((44, 160, 44), (255, 127, 14), (190, 190, 190))
-
-
 def comparison_chart(robot: str, rows: list[dict], tasks: tuple[str, ...]):
     """RGB image: per condition one bar per policy, split into its outcome classes."""
-    from lerobot_hdpl.experiments.plots import stacked_bars
+    from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, stacked_bars
 
     names = OUTCOMES[robot]
     fractions = [[[row["conditions"][task][n] / row["conditions"][task]["trials"] for n in names]
                   if task in row["conditions"] else [0.0] * len(names) for row in rows] for task in tasks]
     bars = [(row["policy"][0].upper(), row["policy"]) for row in rows]
-    return stacked_bars(list(tasks), bars, fractions, list(zip(names, OUTCOME_COLOURS, strict=True)),
+    return stacked_bars(list(tasks), bars, fractions, [(n, OUTCOME_COLOURS[n]) for n in names],
                         f"{robot}: outcomes per condition and policy")
 
 

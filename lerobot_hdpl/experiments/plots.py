@@ -10,6 +10,9 @@ BLACK = (0, 0, 0)
 GREY = (180, 180, 180)
 # Colours per series (RGB): blue, orange, green, red, purple, brown.
 PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
+OUTCOME_COLOURS = {"success": (44, 160, 44), "force_error": (255, 127, 14), "fall": (255, 127, 14), "fail": (190, 190, 190)}
+"""One colour per episode outcome (envs/task.py), in every chart: a robot's failure class (force
+error on TOMM, fall on AIREC) in orange, a plain fail in grey."""
 
 
 def text(img: np.ndarray, s: str, org: tuple[int, int], scale: float = 0.45, color=BLACK) -> None:
