@@ -59,7 +59,7 @@ class ConditionResult:
     outcomes: list[str] = field(default_factory=list)
     both_reached: list[bool] = field(default_factory=list)
     lifted: list[bool] = field(default_factory=list)
-    """Per trial: the box came 3 cm off the table while both hands held it (whatever happened next)."""
+    """Per trial: both hands held the box `envs.task.LIFT_MIN_M` off the table (whatever happened next)."""
 
     @property
     def trials(self) -> int:
@@ -98,7 +98,7 @@ def markdown_table(results: list[ConditionResult]) -> str:
     robot = results[0].robot
     names = OUTCOMES[robot]
     # "lifted" shows what "fail" hides: a box lifted and held with both hands, then put down too far
-    # from its start (more than 5 cm) counts as a fail, as does a box never grasped.
+    # from its start (beyond `envs.task.PUT_BACK_TOLERANCE_M`) counts as a fail, as does a box never grasped.
     header = ["policy", "condition", *names, "both reached", "lifted", "success 95% CI",
               "paper (" + " / ".join(names) + ")"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
