@@ -154,10 +154,11 @@ def fig7_pca(runs: list[Rollout]) -> np.ndarray:
 
 
 def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
-    """PCA of the internal states on the untaught test: hierarchical (union c) against single (c)."""
+    """PCA of the internal states on the untaught test: hierarchical (union c) against single (c), one
+    colour per outcome (the comparison chart's)."""
     def panel(runs, key, name):
         by_outcome = sorted(_pca_trajectories(runs, key, lambda r: r.outcome).items())
-        groups = [(trajs, f"{outcome} ({len(trajs)})", PALETTE[i % len(PALETTE)]) for i, (outcome, trajs) in enumerate(by_outcome)]
+        groups = [(trajs, f"{outcome} ({len(trajs)})", OUTCOME_COLOURS[outcome]) for outcome, trajs in by_outcome]
         return trajectory_plot(groups, f"{name}: {key}")
     return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
 
