@@ -234,8 +234,7 @@ class AirecExpert(Expert):
     # Ranges of the per-episode draws (uniform); seconds, metres, radians
     START_DELAY_S = (0.3, 0.8)
     REACH_S = (2.0, 2.6)
-    ARM_LAG_S = (0.0, 0.8)
-    """How much later one arm sets off than the start delay; the approach waits for the later arm."""
+    ARM_LAG_S = (0.0, 0.3)
     VIA_HEIGHT_M = (0.07, 0.13)
     STANDOFF_M = (0.06, 0.09)
     APPROACH_S = (1.0, 1.4)
@@ -276,10 +275,7 @@ class AirecExpert(Expert):
 
         t_start = u(self.START_DELAY_S)
         t_reach = u(self.REACH_S)
-        lags = [u(self.ARM_LAG_S) for _ in SIDES]
-        # Both pads close on the box together: the arm that arrives first waits at its standoff until
-        # the other is at its own, so the data show each side timing its approach on the other side.
-        t_contact = t_start + t_reach + max(lags) + u(self.APPROACH_S)
+        t_contact = t_start + t_reach + self.ARM_LAG_S[1] + u(self.APPROACH_S)
         t_squeezed = t_contact + u(self.SETTLE_S)
         t_lifted = t_squeezed + u(self.LIFT_S)
         t_hold = t_lifted + u(self.HOLD_S)
@@ -300,8 +296,9 @@ class AirecExpert(Expert):
                 pad_surface = pad_point + outward * (half + outside_m) + np.array([0.0, 0.0, dz])
                 return pad_surface - fingers * PAD_REACH_M + outward * PAD_SURFACE_FROM_PALM_SITE_M
 
+            lag = u(self.ARM_LAG_S)
             via = u(self.VIA_HEIGHT_M)
-            t_go = t_start + lags[k]
+            t_go = t_start + lag
             above = palm_at(standoff, via)
             mid = 0.5 * (home_positions[k] + above) + np.array([0.0, 0.0, 0.5 * via])
             keyframes = [
