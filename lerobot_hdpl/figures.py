@@ -295,8 +295,7 @@ def run(args: argparse.Namespace) -> int:
         "lift_heights.png": fig_lift_heights(runs, args.robot, UNTAUGHT_TASK[args.robot]),
     }
     # The push needs a lifted box: the first untaught episode that lifted it, else any that did.
-    lifted = [r for r in untaught if r.lifted] + [r for r in runs if r.lifted]
-    pushed = (lifted or untaught)[0]
+    pushed = next((r for r in [*untaught, *runs] if r.lifted), untaught[0])
     pushes = push_test(policy, pre, post, args.robot, pushed.task, pushed.seed)
     written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, pushed.task, pushed.seed)
     if args.baseline is not None:

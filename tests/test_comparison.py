@@ -61,8 +61,8 @@ def test_chart_bars_are_split_into_the_outcome_classes_in_proportion():
     plot = image[:, :-190]  # the legend's swatches sit right of the plot
     is_success = np.all(plot == np.array(OUTCOME_COLOURS["success"], np.uint8), axis=-1)
     bar_column = plot[:, int(is_success.sum(0).argmax())]  # one pixel column through the bar
-    heights = {name: int(np.all(bar_column == np.array(colour, np.uint8), axis=-1).sum())
-               for name, colour in ((n, OUTCOME_COLOURS[n]) for n in ("success", "fall", "fail"))}
+    heights = {name: int(np.all(bar_column == np.array(OUTCOME_COLOURS[name], np.uint8), axis=-1).sum())
+               for name in ("success", "fall", "fail")}
     assert abs(heights["success"] - 2 * heights["fall"]) <= 1 and abs(heights["fall"] - heights["fail"]) <= 1
     assert heights["fall"] > 10
 
