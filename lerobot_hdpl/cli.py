@@ -1,12 +1,7 @@
 """`lerobot-hdpl`: what LeRobot's own commands do not cover.
 
-Subcommands:
-  demo      scripted episodes of the sims, then a short collect -> train -> eval run
-  collect   record the paper's demonstration protocol as a LeRobotDataset
-  reproduce train and evaluate both policies and write the paper's tables
-  figures   draw the paper's figures (and the lift heights and sideways drift) from a checkpoint
-
-Each subcommand lives in the module that owns its idea; this file only wires them.
+Each subcommand lives in the module that owns its idea; this file only wires them (`--help`
+lists them, from `SUBCOMMANDS`).
 """
 
 from __future__ import annotations
