@@ -74,6 +74,22 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert run.box_offsets.shape == (steps, 2) and np.all(np.abs(run.box_offsets[0]) < 1e-6)  # from where it stood
     assert np.all((run.trace["left_points"] >= 0) & (run.trace["left_points"] <= 1))
 
+    # The open-loop check runs the same checkpoint on the recorded episodes it was trained on.
+    dataset = out / "tomm" / "dataset"
+    open_loop = tmp_path / "open_loop"
+    subprocess.run([CLI, "open-loop", "--policy", str(hier), "--dataset", str(dataset), "--episodes", "0", "2",
+                    "--out", str(open_loop)], check=True, timeout=300)
+    result = json.loads((open_loop / "open_loop.json").read_text())
+    assert sorted(result["episodes"]) == ["0", "2"]
+    for side in ("left", "right"):
+        mean = result["mean"][side]
+        assert len(mean["point_steps"]) == 5 and all(0 <= s <= 2 ** 0.5 for s in mean["point_steps"])
+        assert mean["command_error"] > 0 and mean["touch_error"] is not None  # TOMM: force and proximity
+    assert cv2.imread(str(open_loop / "open_loop_episode_2.png")).shape[0] >= 3 * 360
+    wrong = subprocess.run([CLI, "open-loop", "--policy", str(hier), "--dataset", str(dataset), "--episodes", "99",
+                            "--out", str(open_loop)], capture_output=True, text=True, timeout=300)
+    assert wrong.returncode != 0 and "--episodes [99] not in" in wrong.stderr
+
     # LeRobot's ACT and Diffusion Policy join the same folder: the SARNN runs are reused, the
     # baselines train on the same dataset with their own flags, and all four are compared.
     subprocess.run([*cmd, "--policies", "hierarchical_sarnn", "single_sarnn", "act", "diffusion"], check=True, timeout=900)
