@@ -106,6 +106,10 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert sarnn_saves == ["000001", "000002", "000003", "000004", "last"]  # small: all kept
     assert json.loads((out / "tomm" / "train" / "act" / "checkpoints" / "last" / "pretrained_model"
                        / "config.json").read_text())["dim_model"] == 64  # the smoke test's toy size
+    act = out / "tomm" / "train" / "act" / "checkpoints" / "last" / "pretrained_model"
+    wrong = subprocess.run([CLI, "open-loop", "--policy", str(act), "--dataset", str(dataset), "--out", str(open_loop)],
+                           capture_output=True, text=True, timeout=300)
+    assert wrong.returncode != 0 and "is a act checkpoint; open-loop reads SARNN traces" in wrong.stderr
     comparison = json.loads((out / "tomm" / "comparison_tomm.json").read_text())["rows"]
     assert [r["policy"] for r in comparison] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
     table1 = {r["policy"]: r["counts"] for r in json.loads((out / "tomm" / "table1_tomm.json").read_text())}

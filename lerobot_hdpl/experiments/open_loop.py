@@ -87,7 +87,7 @@ def mean_errors(episodes: list[dict[str, object]]) -> dict[str, object]:
 
 
 @torch.no_grad()
-def run_episode(policy, preprocessor, postprocessor, dataset, episode: int) -> OpenLoopEpisode:
+def teacher_forced_episode(policy, preprocessor, postprocessor, dataset, episode: int) -> OpenLoopEpisode:
     """Feed one recorded episode of `dataset` (a LeRobotDataset) through the policy, frame by frame."""
     from lerobot.utils.constants import ACTION, OBS_STATE
 
@@ -161,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     dataset = LeRobotDataset(f"local/{args.dataset.name}", root=args.dataset, episodes=args.episodes, revision="main")
     per_episode = {}
     for episode in args.episodes:
-        recorded = run_episode(policy, pre, post, dataset, episode)
+        recorded = teacher_forced_episode(policy, pre, post, dataset, episode)
         per_episode[episode] = side_errors(recorded)
         save_png(args.out / f"open_loop_episode_{episode}.png", figure(recorded))
         summary = ", ".join(f"{side} {per_episode[episode][side]['command_error']:.4f}" for side in SIDES)
