@@ -31,8 +31,7 @@ import torch
 
 from lerobot_hdpl.experiments.closed_loop import load_policy
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, save_png, vstack
-
-SIDES = ("left", "right")
+from lerobot_hdpl.robots.names import SIDES  # the feature names' side prefixes
 
 
 @dataclass
