@@ -68,6 +68,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--input-noise-std", type=float, default=None,
                         help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
                              "0.1 as the reference's); a folder trained with another value is refused: give it its own --out")
+    parser.add_argument("--temperature", type=float, default=None,
+                        help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
+                             "1e-4 as the reference's); a folder trained with another value is refused: give it its own --out")
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              "W x measured + (1 - W) x predicted inputs; default: the policies' 1.0); the tables go to "
@@ -91,7 +94,7 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
     in lerobot-train's saved config: a finished run trained with other ones is not reused."""
     from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 
-    default_noise = next(f.default for f in dataclasses.fields(SarnnConfigBase) if f.name == "input_noise_std")
+    defaults = {f.name: f.default for f in dataclasses.fields(SarnnConfigBase)}
     return {
         "batch_size": budget.batch_size,
         "policy.sequence_length": EPISODE_FRAMES[robot],
@@ -99,7 +102,8 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
         "policy.optimizer_lr": budget.learning_rate,
         "policy.image_loss_pair_fraction": budget.image_loss_pair_fraction,
         "policy.activation_checkpointing": budget.activation_checkpointing,
-        "policy.input_noise_std": default_noise if budget.input_noise_std is None else budget.input_noise_std,
+        "policy.input_noise_std": defaults["input_noise_std"] if budget.input_noise_std is None else budget.input_noise_std,
+        "policy.temperature": defaults["temperature"] if budget.temperature is None else budget.temperature,
     }
 
 
@@ -259,7 +263,8 @@ def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
                                  baseline_steps=args.baseline_steps or budget.baseline_steps,
-                                 input_noise_std=args.input_noise_std if args.input_noise_std is not None else budget.input_noise_std)
+                                 input_noise_std=args.input_noise_std if args.input_noise_std is not None else budget.input_noise_std,
+                                 temperature=args.temperature if args.temperature is not None else budget.temperature)
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,

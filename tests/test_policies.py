@@ -286,6 +286,12 @@ def test_measured_input_weight_outside_0_1_is_refused():
         make_config(measured_input_weight=1.5)
 
 
+@pytest.mark.parametrize("temperature", [0.0, -1e-4, float("nan")])
+def test_a_temperature_that_is_not_positive_is_refused(temperature):
+    with pytest.raises(ValueError, match="temperature must be > 0"):
+        make_config(temperature=temperature)
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_losses_ignore_padded_frames(kind):
     policy = make_policy(kind, **FP32)

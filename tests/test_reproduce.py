@@ -243,7 +243,7 @@ def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_ler
     assert len(commands) == 2
 
 
-def test_training_input_noise_reaches_lerobot_train_from_the_command_line(monkeypatch):
+def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_command_line(monkeypatch):
     import argparse
 
     from lerobot_hdpl import reproduce
@@ -253,11 +253,14 @@ def test_training_input_noise_reaches_lerobot_train_from_the_command_line(monkey
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
     reproduce.run(parser.parse_args(["--robot", "airec"]))
-    reproduce.run(parser.parse_args(["--robot", "airec", "--input-noise-std", "0"]))
+    reproduce.run(parser.parse_args(["--robot", "airec", "--input-noise-std", "0", "--temperature", "0.01"]))
     assert [b.input_noise_std for b in budgets] == [None, 0.0]
-    # No override: the policies' own default, written out so the training log shows it.
-    assert "--policy.input_noise_std=0.1" in reproduce.train_arguments("airec", budgets[0])
-    assert "--policy.input_noise_std=0.0" in reproduce.train_arguments("airec", budgets[1])
+    assert [b.temperature for b in budgets] == [None, 0.01]
+    # No override: the policies' own defaults, written out so the training log shows them.
+    default_flags = reproduce.train_arguments("airec", budgets[0])
+    assert "--policy.input_noise_std=0.1" in default_flags and "--policy.temperature=0.0001" in default_flags
+    asked_flags = reproduce.train_arguments("airec", budgets[1])
+    assert "--policy.input_noise_std=0.0" in asked_flags and "--policy.temperature=0.01" in asked_flags
 
 
 def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_in_the_table(tmp_path, monkeypatch):

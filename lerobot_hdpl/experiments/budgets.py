@@ -29,6 +29,8 @@ class Budget:
     """Decay the learning rate to a tenth along a cosine over the run (False: constant, as the paper)."""
     input_noise_std: float | None = None
     """Std of the Gaussian noise added to the SARNN inputs in training ([0, 1] units; None: the policies' default)."""
+    temperature: float | None = None
+    """Spatial-softmax temperature of both SARNN policies (None: the policies' default, the reference's 1e-4)."""
     baseline_steps: int = 3000
     """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
     baseline_batch_size: int = 8

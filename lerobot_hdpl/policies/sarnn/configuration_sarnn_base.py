@@ -157,6 +157,8 @@ class SarnnConfigBase(PreTrainedConfig):
         check_measured_input_weight(self.measured_input_weight)
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
+        if not self.temperature > 0.0:  # also refuses NaN
+            raise ValueError(f"temperature must be > 0 (it divides the spatial-softmax logits); got {self.temperature}")
 
     # --- LeRobot hooks --------------------------------------------------------------------------
 
