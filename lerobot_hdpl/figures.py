@@ -72,12 +72,14 @@ def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: in
     """One closed-loop episode of a SARNN policy, keeping its internal states at every step."""
     from lerobot.utils.constants import OBS_STATE
 
+    from lerobot_hdpl.policies.sarnn.core import to_unit_range
+
     lefts, rights, measured, heights, offsets = [], [], [], [], []
 
     def keep(obs: dict, batch: dict, _seconds: float, env) -> None:
         lefts.append(obs["pixels"]["left"])
         rights.append(obs["pixels"]["right"])
-        measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
+        measured.append(to_unit_range(batch[OBS_STATE][0]).numpy())  # the model's own [0, 1] units
         heights.append(env.heights)
         offsets.append(env.box_pos[:2] - env.box_start_pos[:2])
 

@@ -31,6 +31,7 @@ import torch
 
 from lerobot_hdpl.experiments.closed_loop import load_policy
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, save_png, vstack
+from lerobot_hdpl.policies.sarnn.core import to_unit_range
 from lerobot_hdpl.robots.names import SIDES  # the feature names' side prefixes
 
 
@@ -104,7 +105,7 @@ def teacher_forced_episode(policy, preprocessor, postprocessor, dataset, episode
         batch = preprocessor(batch)
         predicted.append(postprocessor(policy.select_action(batch))[0].numpy())
         recorded.append(item[ACTION].numpy())
-        measured.append(((batch[OBS_STATE][0] + 1) / 2).numpy())  # MIN_MAX [-1, 1] -> the paper's [0, 1]
+        measured.append(to_unit_range(batch[OBS_STATE][0]).numpy())  # the model's own [0, 1] units
     trace = {key: value[:, 0].float().numpy() for key, value in policy.stacked_trace().items()}
     policy.record_trace = False
     return OpenLoopEpisode(episode, list(features[OBS_STATE]["names"]), list(features[ACTION]["names"]),
