@@ -30,7 +30,7 @@ from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
-from lerobot_hdpl.experiments.budgets import BUDGETS, Budget
+from lerobot_hdpl.experiments.budgets import BUDGETS, SARNN_FIELD_OVERRIDES, Budget
 from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows, write_comparison
 from lerobot_hdpl.experiments.learning_curve import evaluate_curve, write_learning_curve
 from lerobot_hdpl.experiments.pipeline import (
@@ -95,6 +95,8 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
     from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 
     defaults = {f.name: f.default for f in dataclasses.fields(SarnnConfigBase)}
+    overridden = {f"policy.{field}": defaults[field] if getattr(budget, field) is None else getattr(budget, field)
+                  for field in SARNN_FIELD_OVERRIDES}
     return {
         "batch_size": budget.batch_size,
         "policy.sequence_length": EPISODE_FRAMES[robot],
@@ -102,8 +104,7 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
         "policy.optimizer_lr": budget.learning_rate,
         "policy.image_loss_pair_fraction": budget.image_loss_pair_fraction,
         "policy.activation_checkpointing": budget.activation_checkpointing,
-        "policy.input_noise_std": defaults["input_noise_std"] if budget.input_noise_std is None else budget.input_noise_std,
-        "policy.temperature": defaults["temperature"] if budget.temperature is None else budget.temperature,
+        **overridden,
     }
 
 
@@ -263,8 +264,8 @@ def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
                                  baseline_steps=args.baseline_steps or budget.baseline_steps,
-                                 input_noise_std=args.input_noise_std if args.input_noise_std is not None else budget.input_noise_std,
-                                 temperature=args.temperature if args.temperature is not None else budget.temperature)
+                                 **{field: getattr(args, field) for field in SARNN_FIELD_OVERRIDES
+                                    if getattr(args, field) is not None})
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,

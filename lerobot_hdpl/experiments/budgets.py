@@ -39,6 +39,9 @@ class Budget:
     """Shrink ACT's transformer and Diffusion's U-Net to toy size (the smoke test's disk and time)."""
 
 
+# Budget fields that override a SARNN config field of the same name when set (None: the config's default).
+SARNN_FIELD_OVERRIDES = ("input_noise_std", "temperature")
+
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
 # about 8 h per policy (one step of 8 whole TOMM episodes takes ~10 s, ~144 frames/s). The CPU
 # budget spends the same compute on many more, smaller steps: 2 episodes per step at 3e-3, the
