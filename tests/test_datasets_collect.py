@@ -313,3 +313,37 @@ def test_extending_a_finished_run_is_checkpointed_again(tmp_path):
     assert "checkpoint" not in record and not (root / collect.CHECKPOINT_DIR).exists()
     assert collect.run(_args("--robot", "tomm", "--root", str(root), "--episodes", "2", "--storage", "png")) == 0
     _check_protocol_dataset(root, "tomm", 2, REPO)
+
+
+def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, capsys):
+    """DART demonstrations: the robot is sent noisy commands, the dataset keeps the demonstrator's."""
+    plain, noisy = tmp_path / "plain", tmp_path / "noisy"
+    common = ("--robot", "airec", "--episodes", "1", "--storage", "png", "--repo-id", "hdpl/airec_box_lift")
+    assert collect.run(_args(*common, "--root", str(plain))) == 0
+    assert collect.run(_args(*common, "--root", str(noisy), "--command-noise", "0.03")) == 0
+    record = json.loads((noisy / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["command_noise"] == 0.03 and record["episodes"][0]["seed"] == 0  # not retried: same box
+    a = LeRobotDataset("hdpl/airec_box_lift", root=plain)
+    b = LeRobotDataset("hdpl/airec_box_lift", root=noisy)
+    # The demonstrator's plan depends on the seed only, so the recorded commands are the plain ones.
+    np.testing.assert_array_equal(_arrays(b, "action"), _arrays(a, "action"))
+    joints = [i for i, n in enumerate(b.features["observation.state"]["names"]) if "_joint_" in n]  # not the touch
+    moved = np.abs(_arrays(b, "observation.state")[:, joints] - _arrays(a, "observation.state")[:, joints])
+    assert moved[0].max() == 0.0  # the noise starts at zero
+    assert 0.02 < moved.max() < 0.3, moved.max()  # the arms went where the noisy commands sent them
+    # Resuming the folder without the noise, or the plain one with it, is refused by name.
+    assert collect.run(_args(*common, "--root", str(noisy), "--episodes", "2")) == 2
+    assert "command_noise: folder has 0.03, this command asks for 0.0" in capsys.readouterr().err
+    # A folder recorded before the option (no such field in its sidecar) counts as noise 0.
+    plain_record = json.loads((plain / "meta" / collect.PROTOCOL_FILE).read_text())
+    del plain_record["command_noise"]
+    (plain / "meta" / collect.PROTOCOL_FILE).write_text(json.dumps(plain_record))
+    assert collect.run(_args(*common, "--root", str(plain), "--command-noise", "0.01")) == 2
+    assert "command_noise: folder has 0.0, this command asks for 0.01" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("bad", ["-0.01", "nan", "inf"])
+def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp_path, bad, capsys):
+    assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2
+    assert f"--command-noise must be a finite number >= 0, got {float(bad)}" in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()  # nothing was recorded

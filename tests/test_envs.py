@@ -306,3 +306,21 @@ def test_seed_reproduces_after_other_episodes():
         assert np.array_equal(a, b)
     used.close()
     fresh.close()
+
+
+def test_command_noise_wanders_with_its_std_and_correlation_time():
+    from lerobot_hdpl.envs.expert import CommandNoise
+
+    noise = CommandNoise(0.03, size=2000, rng=np.random.default_rng(0), correlation_steps=10)
+    command = np.ones(2000, dtype=np.float32)
+    offsets = np.stack([noise(command) - command for _ in range(200)])  # (steps, dims)
+    assert offsets.dtype == np.float32 and np.all(offsets[0] == 0.0)  # starts on the demonstrator's command
+    late = offsets[100:]  # ten correlation times in: stationary
+    assert late.std() == pytest.approx(0.03, rel=0.05)
+    # Step-to-step correlation exp(-1/10) = 0.905: a slow wander, not jitter the servos would smooth away.
+    lag1 = np.mean(late[1:] * late[:-1]) / np.mean(late * late)
+    assert lag1 == pytest.approx(np.exp(-0.1), abs=0.02)
+    with pytest.raises(ValueError, match="std must be a finite number >= 0, got nan"):
+        CommandNoise(float("nan"), size=2, rng=np.random.default_rng(0))
+    with pytest.raises(ValueError, match="correlation time must be > 0 steps, got 0"):
+        CommandNoise(0.03, size=2, rng=np.random.default_rng(0), correlation_steps=0)

@@ -368,3 +368,27 @@ def test_demo_trains_the_hierarchical_policy_with_the_demo_budget_and_its_overri
     assert budget.steps == 7 and budget.trials == BUDGETS["demo"].trials
     assert (budget.learning_rate, budget.batch_size) == (BUDGETS["demo"].learning_rate, BUDGETS["demo"].batch_size)
 
+
+
+def test_command_noise_reaches_the_recording_of_the_demonstrations(tmp_path, monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+
+    class Recorded(Exception):
+        """Raised once the dataset's collect command is known: training is not this test's business."""
+
+    commands = []
+
+    def fake_run_logged(command, log, **kw):
+        commands.append(command)
+        raise Recorded()
+
+    monkeypatch.setattr(reproduce, "run_logged", fake_run_logged)
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    for extra in ([], ["--command-noise", "0.03"]):
+        with pytest.raises(Recorded):
+            reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
+    assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
+    assert commands[1][commands[1].index("--command-noise") + 1] == "0.03"

@@ -19,6 +19,11 @@ Each episode carries its condition twice: as per-frame features `condition.objec
 keys), and in `meta/hdpl_protocol.json` with the object names, seeds and outcomes. The task
 string names the object and position.
 
+`--command-noise STD` records DART demonstrations (Laskey et al. 2017): the robot is sent each
+command plus a slowly wandering offset (`envs.expert.CommandNoise`), and the frame stores the
+clean command, so the data shows states off the plain demonstrations with the command that leads
+back. A demonstration the noise makes fail is retried like any other.
+
 An interrupted run keeps every finished episode: on Ctrl-C, SIGTERM or an error the episode
 in progress is dropped and the dataset finalized, so stock `LeRobotDataset` reads it at once,
 and running the same command again resumes after the last finished episode. Against a hard
@@ -49,6 +54,8 @@ FPS = 10
 RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
+RECORD_DEFAULTS = {"command_noise": 0.0}
+"""Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
 @dataclass(frozen=True)
@@ -103,6 +110,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="camera frames as mp4 video or PNG inside the parquet files")
     parser.add_argument("--max-retries", type=int, default=3,
                         help="re-run a demonstration that does not succeed up to this many times")
+    parser.add_argument("--command-noise", type=float, default=0.0,
+                        help="DART: send the demonstrator's commands with this much slowly wandering noise "
+                             "(expert.CommandNoise; rad for AIREC, m for TOMM) while recording its clean commands "
+                             "(default 0: the paper's plain demonstrations)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -256,7 +267,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     sidecar = root / "meta" / PROTOCOL_FILE
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
-                "frames_per_episode": protocol.frames, "objects": objects}
+                "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -270,7 +281,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     if not sidecar.is_file():
         raise CollectError(f"{existing}, not recorded by `lerobot-hdpl collect`; choose another --root")
     record = json.loads(sidecar.read_text())
-    differ = {k: (record.get(k), v) for k, v in expected.items() if record.get(k) != v}
+    differ = {k: (record.get(k, RECORD_DEFAULTS.get(k)), v) for k, v in expected.items()
+              if record.get(k, RECORD_DEFAULTS.get(k)) != v}
     if differ:
         lines = "\n".join(f"  {k}: folder has {a!r}, this command asks for {b!r}" for k, (a, b) in differ.items())
         raise CollectError(f"{root} holds a protocol recording made with other arguments:\n{lines}\n"
@@ -299,10 +311,17 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     return dataset, record
 
 
-def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, objects: list[str], seed: int) -> dict:
-    """Reset to the planned condition and record `protocol.frames` frames; returns the outcome."""
+def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, objects: list[str], seed: int,
+                    command_noise: float = 0.0) -> dict:
+    """Reset to the planned condition and record `protocol.frames` frames; returns the outcome.
+
+    With `command_noise` > 0 the robot is sent each command plus `CommandNoise` drawn from `seed`,
+    and the frame stores the teleoperator's clean command: the recorded action is the one that
+    leads back from where the noise put the arms (DART)."""
     from lerobot.utils.constants import ACTION, OBS_STR
     from lerobot.utils.feature_utils import build_dataset_frame
+
+    from lerobot_hdpl.envs.expert import CommandNoise
 
     robot.reset_episode(seed=seed, options={"condition_index": plan["condition_index"],
                                              "repetition": plan["repetition"]})
@@ -314,10 +333,16 @@ def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, obje
         "condition.position_index": np.array([condition["position_index"]], dtype=np.int64),
         "condition.repetition": np.array([condition["repetition"]], dtype=np.int64),
     }
+    wander = (CommandNoise(command_noise, len(robot.action_features), np.random.default_rng([seed, 1]))
+              if command_noise > 0 else None)
     for _ in range(protocol.frames):
         obs = robot.get_observation()
         action = teleop.get_action()
-        robot.send_action(action)  # after an early end the env holds still; length stays fixed
+        if wander is None:
+            sent = action
+        else:
+            sent = dict(zip(action, wander(np.array(list(action.values()), dtype=np.float64)).tolist(), strict=True))
+        robot.send_action(sent)  # after an early end the env holds still; length stays fixed
         frame = {**build_dataset_frame(dataset.features, obs, prefix=OBS_STR),
                  **build_dataset_frame(dataset.features, action, prefix=ACTION), **constant, "task": task}
         dataset.add_frame(frame)
@@ -343,6 +368,8 @@ def collect(args) -> int:
     except ValueError as exc:
         raise CollectError(str(exc)) from exc
     n_episodes = protocol.n_episodes if args.episodes is None else args.episodes
+    if not (np.isfinite(args.command_noise) and args.command_noise >= 0):
+        raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}")
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -383,7 +410,7 @@ def collect(args) -> int:
         for item in plan[done:]:
             for attempt in range(args.max_retries + 1):
                 seed = item["base_seed"] + RETRY_SEED_STRIDE * attempt
-                result = _record_episode(dataset, robot, teleop, item, protocol, objects, seed)
+                result = _record_episode(dataset, robot, teleop, item, protocol, objects, seed, args.command_noise)
                 if result["outcome"] == "success" or attempt == args.max_retries:
                     break
                 logger.warning("episode %d seed %d ended %s; retrying", item["episode_index"], seed, result["outcome"])

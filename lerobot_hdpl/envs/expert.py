@@ -41,3 +41,39 @@ class KeyframeTrajectory:
     @property
     def end_step(self) -> float:
         return float(self.steps[-1])
+
+
+COMMAND_NOISE_CORRELATION_STEPS = 10.0
+"""Correlation time of `CommandNoise`, in control steps (1 s at the sims' 10 Hz)."""
+
+
+class CommandNoise:
+    """Slowly wandering offsets added to the commands a demonstrator *sends*, not to those recorded.
+
+    DART (Laskey et al. 2017, "DART: Noise Injection for Robust Imitation Learning"): a cloned
+    policy drifts off the demonstrations in closed loop, into states no demonstration shows and so
+    none teaches it to leave. Executing the demonstrator's commands with noise while recording its
+    clean ones shows such states together with the command that leads back. The noise here is an
+    Ornstein-Uhlenbeck process per action dimension (stationary std `std`, correlation time
+    `correlation_steps` control steps), starting at zero: a learned policy's error wanders over a
+    second or so rather than jittering step to step, and independent noise of the same std would
+    mostly be smoothed away by the servos.
+    """
+
+    def __init__(self, std: float, size: int, rng: np.random.Generator,
+                 correlation_steps: float = COMMAND_NOISE_CORRELATION_STEPS):
+        if not np.isfinite(std) or std < 0:
+            raise ValueError(f"command noise std must be a finite number >= 0, got {std}")
+        if not np.isfinite(correlation_steps) or correlation_steps <= 0:
+            raise ValueError(f"command noise correlation time must be > 0 steps, got {correlation_steps}")
+        self.std = float(std)
+        self.decay = float(np.exp(-1.0 / correlation_steps))
+        self.rng = rng
+        self.offset = np.zeros(size)
+
+    def __call__(self, command: np.ndarray) -> np.ndarray:
+        """`command` plus the current offset; then the offset takes one step."""
+        noisy = np.asarray(command, dtype=np.float64) + self.offset
+        kick = self.rng.normal(0.0, self.std * np.sqrt(1.0 - self.decay**2), self.offset.shape)
+        self.offset = self.decay * self.offset + kick
+        return noisy.astype(np.asarray(command).dtype)

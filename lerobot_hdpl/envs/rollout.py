@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from lerobot_hdpl.envs.expert import CommandNoise
+
 
 @dataclass
 class Episode:
@@ -23,16 +25,21 @@ class Episode:
 
 
 def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False,
-                       action_noise: float = 0.0, on_step: Callable[[gym.Env], None] | None = None) -> Episode:
+                       action_noise: float = 0.0, command_noise: float = 0.0,
+                       on_step: Callable[[gym.Env], None] | None = None) -> Episode:
     """Reset with `seed` and follow `expert_action()` until the episode ends.
 
     `action_noise` > 0 adds independent Gaussian noise of that std (the action's units: metres for
     TOMM, radians for AIREC) to every command, drawn from `seed`: how much step-to-step jitter,
-    the kind a learned policy adds, the task tolerates. `on_step(unwrapped env)` is called before
-    each command is sent (a disturbance, e.g. experiments.disturbance.SidePush)."""
+    the kind a learned policy adds, the task tolerates. `command_noise` > 0 adds the slowly wandering
+    `expert.CommandNoise` of that std, drawn as `lerobot-hdpl collect --command-noise` draws it; the
+    episode's `actions` are then the clean commands, as that recording stores them. `on_step(unwrapped
+    env)` is called before each command is sent (a disturbance, e.g. experiments.disturbance.SidePush)."""
     obs, info = env.reset(seed=seed, options=options)
     base = env.unwrapped
     noise_rng = np.random.default_rng(seed)
+    wander = (CommandNoise(command_noise, base.action_space.shape[0], np.random.default_rng([seed, 1]))
+              if command_noise > 0 else None)
     ep = Episode(outcome=info["outcome"], info=info, steps=0)
     if keep_frames:
         ep.frames.append(base.render())
@@ -44,7 +51,7 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
         action = base.expert_action()
         if action_noise > 0:
             action = (action + noise_rng.normal(0.0, action_noise, action.shape)).astype(action.dtype)
-        obs, _, terminated, truncated, info = env.step(action)
+        obs, _, terminated, truncated, info = env.step(action if wander is None else wander(action))
         ep.actions.append(action)
         ep.states.append(obs["agent_pos"])
         ep.heights.append(base.heights)
@@ -57,9 +64,11 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     return ep
 
 
-def expert_outcomes(env: gym.Env, seeds: range | list[int], action_noise: float = 0.0) -> Counter:
+def expert_outcomes(env: gym.Env, seeds: range | list[int], action_noise: float = 0.0,
+                    command_noise: float = 0.0) -> Counter:
     """Outcome counts of the expert over `seeds` (each seed picks condition seed % n)."""
-    return Counter(run_expert_episode(env, s, action_noise=action_noise).outcome for s in seeds)
+    return Counter(run_expert_episode(env, s, action_noise=action_noise, command_noise=command_noise).outcome
+                   for s in seeds)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -74,12 +83,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=20, help="episodes per task (seeds 0..N-1 cycle its conditions)")
     parser.add_argument("--action-noise", type=float, default=0.0,
                         help="std of Gaussian noise added to every expert command (m for TOMM, rad for AIREC)")
+    parser.add_argument("--command-noise", type=float, default=0.0,
+                        help="std of the slowly wandering noise (expert.CommandNoise) added to every expert command")
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
         env = cls(task=task)
-        counts = expert_outcomes(env, range(args.seeds), action_noise=args.action_noise)
+        counts = expert_outcomes(env, range(args.seeds), action_noise=args.action_noise,
+                                 command_noise=args.command_noise)
         env.close()
         n = sum(counts.values())
         names = ", ".join(f"{o} {counts.get(o, 0)}" for o in cls.robot_cls.outcome_names)
