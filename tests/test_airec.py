@@ -273,6 +273,19 @@ def test_jittery_joint_commands_lose_the_grasp():
     e.close()
 
 
+def test_command_noise_moves_the_demonstrators_arms_but_not_its_commands():
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    e = AirecBoxLiftEnv(task="blue")
+    plain, noisy = run_expert_episode(e, 0), run_expert_episode(e, 0, command_noise=0.03)
+    assert plain.outcome == noisy.outcome == "success"
+    np.testing.assert_array_equal(np.array(noisy.actions), np.array(plain.actions))  # the clean plan
+    joints = [i for i, n in enumerate(e.state_names) if "_joint_" in n]
+    moved = np.abs(np.array(noisy.states)[:, joints] - np.array(plain.states)[:, joints])
+    assert moved[:2].max() == 0.0 and moved.max() > 0.02  # zero at the start, then the arms wander
+    e.close()
+
+
 def test_the_demonstrators_grasp_survives_a_right_hand_that_lifts_a_second_late():
     """The learned policy's falls come with an out-of-step lift (docs/investigations.md, "Why the AIREC
     grasps fall"); the demonstrator's grasp shows that such a lift alone does not drop the box."""
