@@ -260,8 +260,8 @@ def test_a_failed_demonstration_is_retried_with_the_next_seed(tmp_path, monkeypa
     original = collect._record_episode
     attempts = []
 
-    def first_attempt_fails(dataset, robot, teleop, plan, protocol, objects, seed):
-        result = original(dataset, robot, teleop, plan, protocol, objects, seed)
+    def first_attempt_fails(dataset, robot, teleop, plan, protocol, objects, seed, command_noise):
+        result = original(dataset, robot, teleop, plan, protocol, objects, seed, command_noise)
         attempts.append(seed)
         if len(attempts) == 1:
             result["outcome"] = "fail"
