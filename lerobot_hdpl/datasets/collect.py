@@ -333,8 +333,7 @@ def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, obje
         "condition.position_index": np.array([condition["position_index"]], dtype=np.int64),
         "condition.repetition": np.array([condition["repetition"]], dtype=np.int64),
     }
-    wander = (CommandNoise(command_noise, len(robot.action_features), np.random.default_rng([seed, 1]))
-              if command_noise > 0 else None)
+    wander = CommandNoise.for_episode(command_noise, len(robot.action_features), seed)
     for _ in range(protocol.frames):
         obs = robot.get_observation()
         action = teleop.get_action()

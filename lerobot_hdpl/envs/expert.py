@@ -71,6 +71,12 @@ class CommandNoise:
         self.rng = rng
         self.offset = np.zeros(size)
 
+    @classmethod
+    def for_episode(cls, std: float, size: int, seed: int) -> CommandNoise | None:
+        """The noise of the episode reset with `seed` (None for std 0): `collect` and the rollout
+        helper draw the same, so the demonstrator can be rerun on a recorded episode's noise."""
+        return cls(std, size, np.random.default_rng([seed, 1])) if std > 0 else None
+
     def __call__(self, command: np.ndarray) -> np.ndarray:
         """`command` plus the current offset; then the offset takes one step."""
         noisy = np.asarray(command, dtype=np.float64) + self.offset

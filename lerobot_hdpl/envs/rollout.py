@@ -38,8 +38,7 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     obs, info = env.reset(seed=seed, options=options)
     base = env.unwrapped
     noise_rng = np.random.default_rng(seed)
-    wander = (CommandNoise(command_noise, base.action_space.shape[0], np.random.default_rng([seed, 1]))
-              if command_noise > 0 else None)
+    wander = CommandNoise.for_episode(command_noise, base.action_space.shape[0], seed)
     ep = Episode(outcome=info["outcome"], info=info, steps=0)
     if keep_frames:
         ep.frames.append(base.render())
