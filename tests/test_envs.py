@@ -322,5 +322,8 @@ def test_command_noise_wanders_with_its_std_and_correlation_time():
     assert lag1 == pytest.approx(np.exp(-0.1), abs=0.02)
     with pytest.raises(ValueError, match="std must be a finite number >= 0, got nan"):
         CommandNoise(float("nan"), size=2, rng=np.random.default_rng(0))
+    with pytest.raises(ValueError, match="std must be a finite number >= 0, got nan"):
+        CommandNoise.for_episode(float("nan"), size=2, seed=0)  # not taken for "no noise"
+    assert CommandNoise.for_episode(0.0, size=2, seed=0) is None
     with pytest.raises(ValueError, match="correlation time must be > 0 steps, got 0"):
         CommandNoise(0.03, size=2, rng=np.random.default_rng(0), correlation_steps=0)

@@ -357,6 +357,7 @@ def collect(args) -> int:
 
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
+    from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
 
@@ -367,8 +368,10 @@ def collect(args) -> int:
     except ValueError as exc:
         raise CollectError(str(exc)) from exc
     n_episodes = protocol.n_episodes if args.episodes is None else args.episodes
-    if not (np.isfinite(args.command_noise) and args.command_noise >= 0):
-        raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}")
+    try:
+        check_command_noise_std(args.command_noise)  # before the sim starts: nothing is created
+    except ValueError:
+        raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}") from None
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:

@@ -47,6 +47,12 @@ COMMAND_NOISE_CORRELATION_STEPS = 10.0
 """Correlation time of `CommandNoise`, in control steps (1 s at the sims' 10 Hz)."""
 
 
+def check_command_noise_std(std: float) -> None:
+    """Refuse a `CommandNoise` std that is not a finite number >= 0 (NaN included)."""
+    if not (np.isfinite(std) and std >= 0):
+        raise ValueError(f"command noise std must be a finite number >= 0, got {std}")
+
+
 class CommandNoise:
     """Slowly wandering offsets added to the commands a demonstrator *sends*, not to those recorded.
 
@@ -62,8 +68,7 @@ class CommandNoise:
 
     def __init__(self, std: float, size: int, rng: np.random.Generator,
                  correlation_steps: float = COMMAND_NOISE_CORRELATION_STEPS):
-        if not np.isfinite(std) or std < 0:
-            raise ValueError(f"command noise std must be a finite number >= 0, got {std}")
+        check_command_noise_std(std)
         if not np.isfinite(correlation_steps) or correlation_steps <= 0:
             raise ValueError(f"command noise correlation time must be > 0 steps, got {correlation_steps}")
         self.std = float(std)
@@ -75,6 +80,7 @@ class CommandNoise:
     def for_episode(cls, std: float, size: int, seed: int) -> CommandNoise | None:
         """The noise of the episode reset with `seed` (None for std 0): `collect` and the rollout
         helper draw the same, so the demonstrator can be rerun on a recorded episode's noise."""
+        check_command_noise_std(std)  # before the std > 0 test, which NaN would pass as "no noise"
         return cls(std, size, np.random.default_rng([seed, 1])) if std > 0 else None
 
     def __call__(self, command: np.ndarray) -> np.ndarray:
