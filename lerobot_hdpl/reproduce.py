@@ -203,7 +203,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         overrides = sarnn_overrides if policy in POLICIES else None
         for task in TEST_TASKS[robot]:
             start = time.perf_counter()
-            done_before = evaluation_finished(eval_dir(policy) / task, checkpoints[policy], flag_values(overrides))
+            done_before = evaluation_finished(eval_dir(policy) / task, checkpoints[policy], flag_values(overrides),
+                                              budget.trials)
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed, eval_dir(policy) / task,
                               batch_size=eval_batch_size, quiet=quiet, policy_overrides=overrides)

@@ -243,6 +243,39 @@ def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_ler
     assert len(commands) == 2
 
 
+def test_an_evaluation_with_another_trial_count_is_redone(tmp_path, monkeypatch):
+    # `reproduce --trials 50` on a folder evaluated with the default 10 must not read the old log back
+    # (it used to: read_outcomes then failed on 10 logged trials, expected 50).
+    from lerobot_hdpl.experiments import pipeline
+
+    pretrained = tmp_path / "train" / "checkpoints" / "000004" / "pretrained_model"
+    pretrained.mkdir(parents=True)
+    evaluation = tmp_path / "eval"
+    asked = []
+
+    def fake_eval(cmd, log, **kw):
+        n = int(next(c for c in cmd if c.startswith("--eval.n_episodes=")).split("=")[1])
+        asked.append(n)
+        with open(evaluation / "outcomes.jsonl", "a") as f:
+            for seed in range(n):
+                f.write(json.dumps({"seed": seed, "outcome": "success" if seed == 0 else "fail"}) + "\n")
+        (evaluation / "eval_info.json").write_text(json.dumps({"overall": {"n_episodes": n, "pc_success": 100.0 / n}}))
+
+    monkeypatch.setattr(pipeline, "run_logged", fake_eval)
+    args = (pretrained, "airec", "hierarchical_sarnn", "blue")
+    assert pipeline.evaluate(*args, 2, 0, evaluation).trials == 2
+    assert pipeline.evaluate(*args, 5, 0, evaluation).trials == 5
+    assert pipeline.evaluate(*args, 5, 0, evaluation).trials == 5  # finished: read back
+    assert asked == [2, 5]
+    assert pipeline.evaluation_finished(evaluation, pretrained, trials=5)
+    assert not pipeline.evaluation_finished(evaluation, pretrained, trials=2)
+    # A marker from before trial counts were recorded: its outcome log says how many ran.
+    marker = evaluation / pipeline.DONE_MARKER
+    marker.write_text(json.dumps({k: v for k, v in json.loads(marker.read_text()).items() if k != "trials"}))
+    assert pipeline.evaluation_finished(evaluation, pretrained, trials=5)
+    assert not pipeline.evaluation_finished(evaluation, pretrained, trials=10)
+
+
 def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_command_line(monkeypatch):
     import argparse
 

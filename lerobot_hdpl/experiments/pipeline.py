@@ -215,7 +215,7 @@ def evaluate(
     """
     outcome_log = output_dir / "outcomes.jsonl"
     overrides = flag_values(policy_overrides)
-    if not evaluation_finished(output_dir, checkpoint, overrides):
+    if not evaluation_finished(output_dir, checkpoint, overrides, trials):
         if output_dir.exists():
             shutil.rmtree(output_dir)
         output_dir.mkdir(parents=True)
@@ -236,7 +236,7 @@ def evaluate(
         run_logged(cmd, output_dir / "eval.log", quiet=quiet)
         (output_dir / DONE_MARKER).write_text(json.dumps({"checkpoint": str(checkpoint), "task": task,
                                                           "checkpoint_id": checkpoint_id(checkpoint),
-                                                          "policy_overrides": overrides}))
+                                                          "policy_overrides": overrides, "trials": trials}))
     return read_outcomes(output_dir, robot, policy_name, task, trials)
 
 
@@ -245,14 +245,19 @@ def flag_values(settings: dict[str, object] | None) -> dict[str, str]:
     return {k: str(v).lower() if isinstance(v, bool) else str(v) for k, v in (settings or {}).items()}
 
 
-def evaluation_finished(output_dir: Path, checkpoint: Path, policy_overrides: dict[str, str] | None = None) -> bool:
+def evaluation_finished(output_dir: Path, checkpoint: Path, policy_overrides: dict[str, str] | None = None,
+                        trials: int | None = None) -> bool:
     """An evaluation in `output_dir` finished, of the save `checkpoint` is now (not an earlier one),
-    with the same policy overrides (flag values as strings; none recorded: none given)."""
+    with the same policy overrides (flag values as strings; none recorded: none given) and, when
+    `trials` is given, that many trials (`reproduce --trials 50` after a 10-trial run redoes it)."""
     marker = output_dir / DONE_MARKER
     if not marker.exists():
         return False
     record = json.loads(marker.read_text())
     if record.get("policy_overrides", {}) != (policy_overrides or {}):
+        return False
+    # A marker written before trial counts were recorded is judged by its outcome log.
+    if trials is not None and record.get("trials", len(evaluated_trials(output_dir))) != trials:
         return False
     return made_from(marker, record.get("checkpoint_id"), checkpoint)
 
@@ -267,17 +272,27 @@ def made_from(record: Path, recorded_id: str | None, checkpoint: Path) -> bool:
     return record.stat().st_mtime >= checkpoint.resolve().stat().st_mtime
 
 
-def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, trials: int) -> ConditionResult:
-    """Join the env's outcome log with lerobot-eval's eval_info.json and check they agree."""
-    records = [json.loads(line) for line in (output_dir / "outcomes.jsonl").read_text().splitlines() if line.strip()]
-    # lerobot-eval resets every rollout with an explicit seed; a vector env that finished
-    # early auto-resets without one and keeps stepping until its batch is done. Only the
-    # first finished episode of each explicit seed is an evaluated trial.
+def evaluated_trials(output_dir: Path) -> list[dict]:
+    """The evaluated trials in `output_dir`'s outcome log (none without one), in seed order.
+
+    lerobot-eval resets every rollout with an explicit seed; a vector env that finished early
+    auto-resets without one and keeps stepping until its batch is done. Only the first finished
+    episode of each explicit seed is an evaluated trial.
+    """
+    log = output_dir / "outcomes.jsonl"
+    if not log.exists():
+        return []
     by_seed: dict[int, dict] = {}
-    for record in records:
+    for line in log.read_text().splitlines():
+        record = json.loads(line) if line.strip() else {}
         if record.get("seed") is not None:
             by_seed.setdefault(int(record["seed"]), record)
-    records = [by_seed[s] for s in sorted(by_seed)]
+    return [by_seed[s] for s in sorted(by_seed)]
+
+
+def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, trials: int) -> ConditionResult:
+    """Join the env's outcome log with lerobot-eval's eval_info.json and check they agree."""
+    records = evaluated_trials(output_dir)
     if len(records) != trials:
         raise RuntimeError(f"{output_dir}: the env logged {len(records)} finished episodes, expected {trials}")
     overall = json.loads((output_dir / "eval_info.json").read_text())["overall"]
