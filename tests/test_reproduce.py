@@ -217,7 +217,14 @@ def test_an_evaluation_of_an_earlier_save_is_stale(tmp_path):
     assert not evaluation_finished(evaluation, pretrained)
 
 
-def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_lerobot_eval(tmp_path, monkeypatch):
+def _trials_asked(cmd: list[str]) -> int:
+    return int(next(c for c in cmd if c.startswith("--eval.n_episodes=")).split("=")[1])
+
+
+def _evaluations_with_a_fake_lerobot_eval(tmp_path, monkeypatch):
+    """(pipeline, a save, its evaluation folder, the lerobot-eval commands run): pipeline.run_logged
+    stands in for lerobot-eval, records the command and writes what the env and lerobot-eval would
+    (seed 0 a success, the others fails)."""
     from lerobot_hdpl.experiments import pipeline
 
     pretrained = tmp_path / "train" / "checkpoints" / "000004" / "pretrained_model"
@@ -227,12 +234,18 @@ def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_ler
 
     def fake_eval(cmd, log, **kw):
         commands.append(cmd)
-        for seed in range(2):
-            with open(evaluation / "outcomes.jsonl", "a") as f:
-                f.write(json.dumps({"seed": seed, "outcome": "fail", "both_reached": False}) + "\n")
-        (evaluation / "eval_info.json").write_text(json.dumps({"overall": {"n_episodes": 2, "pc_success": 0.0}}))
+        n = _trials_asked(cmd)
+        with open(evaluation / "outcomes.jsonl", "a") as f:
+            for seed in range(n):
+                f.write(json.dumps({"seed": seed, "outcome": "success" if seed == 0 else "fail"}) + "\n")
+        (evaluation / "eval_info.json").write_text(json.dumps({"overall": {"n_episodes": n, "pc_success": 100.0 / n}}))
 
     monkeypatch.setattr(pipeline, "run_logged", fake_eval)
+    return pipeline, pretrained, evaluation, commands
+
+
+def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_lerobot_eval(tmp_path, monkeypatch):
+    pipeline, pretrained, evaluation, commands = _evaluations_with_a_fake_lerobot_eval(tmp_path, monkeypatch)
     args = (pretrained, "airec", "hierarchical_sarnn", "blue", 2, 0, evaluation)
     pipeline.evaluate(*args)
     pipeline.evaluate(*args)  # finished: read back
@@ -246,27 +259,12 @@ def test_evaluation_with_other_policy_overrides_is_redone_and_passes_them_to_ler
 def test_an_evaluation_with_another_trial_count_is_redone(tmp_path, monkeypatch):
     # `reproduce --trials 50` on a folder evaluated with the default 10 must not read the old log back
     # (it used to: read_outcomes then failed on 10 logged trials, expected 50).
-    from lerobot_hdpl.experiments import pipeline
-
-    pretrained = tmp_path / "train" / "checkpoints" / "000004" / "pretrained_model"
-    pretrained.mkdir(parents=True)
-    evaluation = tmp_path / "eval"
-    asked = []
-
-    def fake_eval(cmd, log, **kw):
-        n = int(next(c for c in cmd if c.startswith("--eval.n_episodes=")).split("=")[1])
-        asked.append(n)
-        with open(evaluation / "outcomes.jsonl", "a") as f:
-            for seed in range(n):
-                f.write(json.dumps({"seed": seed, "outcome": "success" if seed == 0 else "fail"}) + "\n")
-        (evaluation / "eval_info.json").write_text(json.dumps({"overall": {"n_episodes": n, "pc_success": 100.0 / n}}))
-
-    monkeypatch.setattr(pipeline, "run_logged", fake_eval)
+    pipeline, pretrained, evaluation, commands = _evaluations_with_a_fake_lerobot_eval(tmp_path, monkeypatch)
     args = (pretrained, "airec", "hierarchical_sarnn", "blue")
     assert pipeline.evaluate(*args, 2, 0, evaluation).trials == 2
     assert pipeline.evaluate(*args, 5, 0, evaluation).trials == 5
     assert pipeline.evaluate(*args, 5, 0, evaluation).trials == 5  # finished: read back
-    assert asked == [2, 5]
+    assert [_trials_asked(c) for c in commands] == [2, 5]
     assert pipeline.evaluation_finished(evaluation, pretrained, trials=5)
     assert not pipeline.evaluation_finished(evaluation, pretrained, trials=2)
     # A marker from before trial counts were recorded: its outcome log says how many ran.
