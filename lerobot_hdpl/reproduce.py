@@ -58,6 +58,8 @@ TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
+
     parser.add_argument("--robot", choices=sorted(TEST_TASKS), required=True, help="which experiment: tomm (Table I) or airec (Table II)")
     parser.add_argument("--trials", type=int, default=None, help=f"evaluation episodes per condition (default {PAPER_TRIALS}, as the paper)")
     parser.add_argument("--quick", action="store_true", help="toy-scale smoke test of the whole pipeline (numbers are not results)")
@@ -67,16 +69,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "in --out has continues it, at its schedule's final learning rate; its evaluations are redone)")
     parser.add_argument("--input-noise-std", type=float, default=None,
                         help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
-                             "0.1 as the reference's); a folder trained with another value is refused: give it its own --out")
+                             f"{SarnnConfigBase.input_noise_std:g} as the reference's); a folder trained with another value is "
+                             "refused: give it its own --out")
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
-                             "1e-4 as the reference's); a folder trained with another value is refused: give it its own --out")
+                             f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
+                             "refused: give it its own --out")
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
-                             "W x measured + (1 - W) x predicted inputs; default: the policies' 1.0); the tables go to "
+                             f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "
+                             "the tables go to "
                              "<out>/<robot>/measured_input_weight_W/, beside the default ones")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
