@@ -264,11 +264,11 @@ def test_jittery_joint_commands_lose_the_grasp():
     from lerobot_hdpl.envs.rollout import run_expert_episode
 
     e = AirecBoxLiftEnv(task="blue")
-    jittery = [run_expert_episode(e, seed, action_noise=0.08) for seed in range(3)]
+    jittery = [run_expert_episode(e, seed, jitter_std=0.08) for seed in range(3)]
     # 0.08 rad of independent noise per 10 Hz command shakes the box out of a squeeze grasp.
     assert [ep.outcome for ep in jittery].count("success") == 0
     assert sum(ep.outcome == "fall" for ep in jittery) >= 2
-    again = run_expert_episode(e, 0, action_noise=0.08)  # the noise is drawn from the seed
+    again = run_expert_episode(e, 0, jitter_std=0.08)  # the noise is drawn from the seed
     np.testing.assert_array_equal(np.array(again.actions), np.array(jittery[0].actions))
     e.close()
 

@@ -25,11 +25,11 @@ class Episode:
 
 
 def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, keep_frames: bool = False,
-                       action_noise: float = 0.0, command_noise: float = 0.0,
+                       jitter_std: float = 0.0, command_noise: float = 0.0,
                        on_step: Callable[[gym.Env], None] | None = None) -> Episode:
     """Reset with `seed` and follow `expert_action()` until the episode ends.
 
-    `action_noise` > 0 adds independent Gaussian noise of that std (the action's units: metres for
+    `jitter_std` > 0 adds independent Gaussian noise of that std (the action's units: metres for
     TOMM, radians for AIREC) to every command, drawn from `seed`: how much step-to-step jitter,
     the kind a learned policy adds, the task tolerates. `command_noise` > 0 adds the slowly wandering
     `expert.CommandNoise` of that std, drawn as `lerobot-hdpl collect --command-noise` draws it; the
@@ -48,8 +48,8 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
         if on_step is not None:
             on_step(base)
         action = base.expert_action()
-        if action_noise > 0:
-            action = (action + noise_rng.normal(0.0, action_noise, action.shape)).astype(action.dtype)
+        if jitter_std > 0:
+            action = (action + noise_rng.normal(0.0, jitter_std, action.shape)).astype(action.dtype)
         obs, _, terminated, truncated, info = env.step(action if wander is None else wander(action))
         ep.actions.append(action)
         ep.states.append(obs["agent_pos"])
@@ -63,10 +63,10 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     return ep
 
 
-def expert_outcomes(env: gym.Env, seeds: range | list[int], action_noise: float = 0.0,
+def expert_outcomes(env: gym.Env, seeds: range | list[int], jitter_std: float = 0.0,
                     command_noise: float = 0.0) -> Counter:
     """Outcome counts of the expert over `seeds` (each seed picks condition seed % n)."""
-    return Counter(run_expert_episode(env, s, action_noise=action_noise, command_noise=command_noise).outcome
+    return Counter(run_expert_episode(env, s, jitter_std=jitter_std, command_noise=command_noise).outcome
                    for s in seeds)
 
 
@@ -80,16 +80,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robot", default="tomm", choices=sorted(ENVS))
     parser.add_argument("--task", action="append", help="task name(s); default: every task of the robot but `taught`")
     parser.add_argument("--seeds", type=int, default=20, help="episodes per task (seeds 0..N-1 cycle its conditions)")
-    parser.add_argument("--action-noise", type=float, default=0.0,
-                        help="std of Gaussian noise added to every expert command (m for TOMM, rad for AIREC)")
+    parser.add_argument("--jitter-std", type=float, default=0.0,
+                        help="std of independent Gaussian noise added to every expert command, step by step: jitter "
+                             "such as a learned policy's (m for TOMM, rad for AIREC)")
     parser.add_argument("--command-noise", type=float, default=0.0,
-                        help="std of the slowly wandering noise (expert.CommandNoise) added to every expert command")
+                        help="std of the slowly wandering offset (expert.CommandNoise) added to every expert command: "
+                             "what `lerobot-hdpl collect --command-noise` sends for DART")
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
         env = cls(task=task)
-        counts = expert_outcomes(env, range(args.seeds), action_noise=args.action_noise,
+        counts = expert_outcomes(env, range(args.seeds), jitter_std=args.jitter_std,
                                  command_noise=args.command_noise)
         env.close()
         n = sum(counts.values())
