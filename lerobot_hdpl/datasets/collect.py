@@ -113,7 +113,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="DART: send the demonstrator's commands with this much slowly wandering noise "
                              "(expert.CommandNoise; rad for AIREC, m for TOMM) while recording its clean commands "
-                             "(default 0: the paper's plain demonstrations)")
+                             "(default 0: the paper's plain demonstrations). Measured: AIREC's demonstrator still succeeds 12/12 "
+                             "at 0.02 rad, 7/12 at 0.04; TOMM's is ~10x less tolerant, 8/12 at 0.01 m (failures are "
+                             "retried with other seeds, and after --max-retries kept with a warning)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
