@@ -77,3 +77,20 @@ def test_vision_shapes_follow_the_reference_conv_stacks():
 def test_vision_rejects_images_too_small_for_three_convolutions():
     with pytest.raises(ValueError, match="too small"):
         SarnnVision(6, 64, k=5, temperature=1e-4, heatmap_size=0.1)
+
+
+def test_spatial_softmax_leaves_no_subnormal_floats_for_the_cpu_to_crawl_through():
+    from lerobot_hdpl.policies.sarnn.layers import SpatialSoftmax
+
+    side = 58  # AIREC's 64x64 crops after three 3x3 valid convolutions
+    maps = torch.linspace(0.0, 3.0, side * side).reshape(1, 1, side, side).requires_grad_(True)
+    softmax = SpatialSoftmax(side, side, temperature=0.01)  # logits up to 300 apart
+    keypoints, attention = softmax(maps)
+    tiny = torch.finfo(torch.float32).tiny
+    plain = torch.softmax(maps.detach().reshape(1, 1, -1) / 0.01, dim=-1)
+    assert ((plain > 0) & (plain < tiny)).any()  # a plain softmax does leave some here
+    assert not ((attention > 0) & (attention < tiny)).any()
+    # ... and the weights it drops move no keypoint.
+    torch.testing.assert_close(keypoints, plain @ softmax.grid_xy, rtol=0, atol=1e-7)
+    keypoints.sum().backward()
+    assert not ((maps.grad != 0) & (maps.grad.abs() < tiny)).any()

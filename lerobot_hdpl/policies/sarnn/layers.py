@@ -36,6 +36,15 @@ def _grid(height: int, width: int) -> tuple[Tensor, Tensor]:
     return grid_x, grid_y
 
 
+#: Softmax logits more than this below their map's maximum get a weight of exactly zero. Their
+#: weights, under exp(-50) = 2e-22, move no keypoint, but left in they reach float32's subnormal
+#: range (under 1.2e-38) in the softmax and in the gradients times them, and x86 computes on
+#: subnormal floats many times slower: at temperature 0.01 a training step took 14 s instead of 1.7
+#: (benchmarks/bench_spatial_softmax_subnormals.py). Flushing them to zero in the CPU instead
+#: (torch.set_flush_denormal) reaches only the calling thread, not PyTorch's intra-op threads.
+NEGLIGIBLE_LOGIT_GAP = 50.0
+
+
 class SpatialSoftmax(nn.Module):
     """Spatial softmax (Finn et al., "Deep Spatial Autoencoders for Visuomotor Learning", ICRA 2016).
 
@@ -64,7 +73,8 @@ class SpatialSoftmax(nn.Module):
         # The softmax runs in fp32 even under bf16 autocast: with temperature 1e-4 a bf16 logit
         # would move the attention peak by whole pixels.
         logits = x.float().reshape(b, k, h * w) / self.temperature
-        attention = torch.softmax(logits, dim=-1)
+        negligible = logits < logits.amax(dim=-1, keepdim=True) - NEGLIGIBLE_LOGIT_GAP
+        attention = torch.softmax(logits.masked_fill(negligible, float("-inf")), dim=-1)
         keypoints = attention @ self.grid_xy
         return keypoints, attention.reshape(b, k, h, w)
 
