@@ -22,6 +22,10 @@ states, attention points and predictions are kept:
   lifted the box (untaught condition first): the held box pushed sideways for 0.4 s
   (experiments/disturbance.py), by the policy and by the demonstrator on the same seed: does the
   controller bring it back? Not a figure of the paper; it shows where lifted boxes go astray.
+- points_vs_box.png (and points_vs_box.json): the first step's attention points of many resets
+  over every condition (experiments/point_probe.py), drawn over each side's image and coloured by
+  where the box stood, with how well they predict that: before touch the points are all the
+  policy knows of the box. Not a figure of the paper; it shows whether the reach can aim.
 
 Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
 it reads the policy's internal states, which no LeRobot command exposes.
@@ -30,6 +34,7 @@ it reads the policy's internal states, which no LeRobot command exposes.
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,10 +45,11 @@ from lerobot_hdpl.envs.task import LIFT_MIN_M, PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
+from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_first_step
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
-                "lift_heights.png", "sideways_drift.png")
+                "lift_heights.png", "sideways_drift.png", "points_vs_box.png")
 """What `run` writes into --out (fig8_hier_vs_single.png only with --baseline)."""
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
@@ -260,6 +266,41 @@ def fig_sideways_drift(runs: list[Rollout], policy_push: SidePush, demo_push: Si
     return vstack([_drift_panel(runs), _push_panel(policy_push, demo_push, title)])
 
 
+PROBE_RESETS_PER_TASK = 12
+"""Resets per condition of the point probe: 4 of each of a task's 3 table positions."""
+
+
+def fig_points_vs_box(probe: PointProbe, scale: int = 5) -> np.ndarray:
+    """Each side's first-step points of every reset (dots, blue: box furthest to the robot's right,
+    red: furthest to its left) over that side's image of the first reset, and the readout numbers."""
+    import cv2
+
+    y = probe.box_xy_m[:, 1]
+    where = (y - y.min()) / max(float(np.ptp(y)), 1e-9)
+    blue, red = np.array(PALETTE[0], float), np.array(PALETTE[3], float)
+    tiles = []
+    for s, side in enumerate(SIDES):
+        tile = cv2.resize(probe.first_images[s], None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
+        tile = (0.55 * tile + 0.45 * 255).astype(np.uint8)[:, :, ::-1].copy()  # faded, BGR for drawing
+        size = tile.shape[0]
+        for reset in np.argsort(where):
+            colour = tuple(int(c) for c in ((1 - where[reset]) * blue + where[reset] * red)[::-1])
+            for x, yy in probe.points[reset, s]:
+                cv2.circle(tile, (int(x * size), int(yy * size)), 4, colour, -1)
+        tile = tile[:, :, ::-1].copy()
+        spread = probe.point_spread()[s]
+        label = np.full((22, tile.shape[1], 3), 255, np.uint8)
+        text(label, f"{side}: points move {np.median(spread):.3f} median, {spread.max():.3f} max", (4, 15), 0.42)
+        tiles.append(vstack([label, tile], gap=0))
+    body = hstack(tiles)
+    header = np.full((44, body.shape[1], 3), 255, np.uint8)
+    text(header, f"step-0 attention points, {len(probe.tasks)} resets, {len(set(probe.tasks))} conditions; "
+                 f"box y {100 * y.min():+.0f} (blue) .. {100 * y.max():+.0f} cm (red)", (4, 16), 0.42)
+    text(header, f"box y read from the points (linear, leave one out): RMS {100 * probe.readout_rms_m(1):.1f} cm, "
+                 f"spread {100 * probe.box_spread_m(1):.1f} cm", (4, 36), 0.42)
+    return vstack([header, body], gap=0)
+
+
 def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> tuple[SidePush, SidePush]:
     """The push test of one episode: (the policy's, the demonstrator's on the same seed)."""
     from lerobot_hdpl.envs.registry import ENVS
@@ -305,6 +346,10 @@ def run(args: argparse.Namespace) -> int:
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)
                   for i in range(args.episodes)]
         written["fig8_hier_vs_single.png"] = fig8_compare(untaught, single)
+    probe = probe_first_step(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK, args.seed)
+    written["points_vs_box.png"] = fig_points_vs_box(probe)
+    (args.out / "points_vs_box.json").parent.mkdir(parents=True, exist_ok=True)
+    (args.out / "points_vs_box.json").write_text(json.dumps(probe.summary(), indent=2))
     for name, image in written.items():
         save_png(args.out / name, image)
         print(f"[figures] {args.out / name}")

@@ -56,6 +56,10 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert shapes["lift_heights.png"][1] >= 2 * 620  # the policy beside the demonstrator
     assert shapes["fig8_hier_vs_single.png"][1] >= 2 * 360  # hierarchical beside single
     assert shapes["sideways_drift.png"][0] >= 2 * 300  # every episode's drift above the push test
+    assert shapes["points_vs_box.png"][1] >= 2 * 5 * 64  # both sides' images, 5x
+    probe = json.loads((figs / "points_vs_box.json").read_text())
+    assert probe["resets"] == 3 * 12 and probe["tasks"] == ["box_22cm", "box_26cm", "box_32cm"]
+    assert probe["box_y_spread_m"] > 0.03  # the three table positions, 5 cm apart
 
     from lerobot_hdpl.figures import load_policy, rollout
 
