@@ -81,8 +81,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "
-                             "the tables go to "
-                             "<out>/<robot>/measured_input_weight_W/, beside the default ones")
+                             "the tables go to <out>/<robot>/measured_input_weight_W/, beside the default ones")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
