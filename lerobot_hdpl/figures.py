@@ -270,9 +270,10 @@ PROBE_RESETS_PER_TASK = 12
 """Resets per condition of the point probe: 4 of each of a task's 3 table positions."""
 
 
-def fig_points_vs_box(probe: PointProbe, scale: int = 5) -> np.ndarray:
+def fig_points_vs_box(probe: PointProbe, summary: dict, scale: int = 5) -> np.ndarray:
     """Each side's first-step points of every reset (dots, blue: box furthest to the robot's right,
-    red: furthest to its left) over that side's image of the first reset, and the readout numbers."""
+    red: furthest to its left) over that side's image of the first reset, and the readout numbers
+    of `summary` (`probe.summary()`, computed once for the figure and its JSON)."""
     import cv2
 
     y = probe.box_xy_m[:, 1]
@@ -288,7 +289,7 @@ def fig_points_vs_box(probe: PointProbe, scale: int = 5) -> np.ndarray:
             for x, yy in probe.points[reset, s]:
                 cv2.circle(tile, (int(x * size), int(yy * size)), 4, colour, -1)
         tile = tile[:, :, ::-1].copy()
-        spread = probe.point_spread()[s]
+        spread = np.asarray(summary["point_spread"][side])
         label = np.full((22, tile.shape[1], 3), 255, np.uint8)
         text(label, f"{side}: points move {np.median(spread):.3f} median, {spread.max():.3f} max", (4, 15), 0.42)
         tiles.append(vstack([label, tile], gap=0))
@@ -296,8 +297,8 @@ def fig_points_vs_box(probe: PointProbe, scale: int = 5) -> np.ndarray:
     header = np.full((44, body.shape[1], 3), 255, np.uint8)
     text(header, f"step-0 attention points, {len(probe.tasks)} resets, {len(set(probe.tasks))} conditions; "
                  f"box y {100 * y.min():+.0f} (blue) .. {100 * y.max():+.0f} cm (red)", (4, 16), 0.42)
-    text(header, f"box y read from the points (linear, leave one out): RMS {100 * probe.readout_rms_m(1):.1f} cm, "
-                 f"spread {100 * probe.box_spread_m(1):.1f} cm", (4, 36), 0.42)
+    text(header, f"box y read from the points (linear, leave one out): RMS {100 * summary['box_y_readout_rms_m']:.1f} cm, "
+                 f"spread {100 * summary['box_y_spread_m']:.1f} cm", (4, 36), 0.42)
     return vstack([header, body], gap=0)
 
 
@@ -347,9 +348,10 @@ def run(args: argparse.Namespace) -> int:
                   for i in range(args.episodes)]
         written["fig8_hier_vs_single.png"] = fig8_compare(untaught, single)
     probe = probe_first_step(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK, args.seed)
-    written["points_vs_box.png"] = fig_points_vs_box(probe)
+    probe_summary = probe.summary()
+    written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)
     (args.out / "points_vs_box.json").parent.mkdir(parents=True, exist_ok=True)
-    (args.out / "points_vs_box.json").write_text(json.dumps(probe.summary(), indent=2))
+    (args.out / "points_vs_box.json").write_text(json.dumps(probe_summary, indent=2))
     for name, image in written.items():
         save_png(args.out / name, image)
         print(f"[figures] {args.out / name}")

@@ -23,8 +23,7 @@ import numpy as np
 import torch
 
 from lerobot_hdpl.experiments.closed_loop import GYM_IDS
-
-SIDES = ("left", "right")
+from lerobot_hdpl.policies.sarnn.core import SIDES  # the sides the policy's `<side>_points` trace keys name
 
 
 @dataclass
