@@ -35,11 +35,10 @@ import mujoco
 import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
-from lerobot_hdpl.envs.description import BoxCondition, Expert, SimRobot
+from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
 from lerobot_hdpl.envs.expert import KeyframeTrajectory, minimum_jerk
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
-SIDES = ("left", "right")
 ARM_JOINTS = 6
 """Joints commanded and recorded per arm (the paper's 6-DoF q_t); joint 7 is held."""
 HELD_JOINT = 7

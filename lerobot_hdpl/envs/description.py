@@ -20,6 +20,8 @@ if TYPE_CHECKING:
     from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 
 ASSETS_DIR = Path(__file__).resolve().parent / "assets"
+SIDES = ("left", "right")
+"""The two arms, in the order every state and action vector lists them (left half first)."""
 
 
 @dataclass(frozen=True)

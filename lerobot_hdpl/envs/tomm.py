@@ -15,11 +15,10 @@ import mujoco
 import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
-from lerobot_hdpl.envs.description import BoxCondition, Expert, SimRobot
+from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
 from lerobot_hdpl.envs.expert import KeyframeTrajectory
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
-SIDES = ("left", "right")
 UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 
 TABLE_TOP_Z = 0.75
