@@ -62,7 +62,7 @@ def train_steps(batch: dict, temperature: float, steps: int, seed: int) -> tuple
         total.backward()
         optimizer.step()
         times.append(time.perf_counter() - start)
-        loss = float(total)
+        loss = total.item()
     return times, loss
 
 
