@@ -22,6 +22,11 @@ states, attention points and predictions are kept:
   lifted the box (untaught condition first): the held box pushed sideways for 0.4 s
   (experiments/disturbance.py), by the policy and by the demonstrator on the same seed: does the
   controller bring it back? Not a figure of the paper; it shows where lifted boxes go astray.
+- grasps.md (and grasps.json): how each episode's two-hand grasp went (experiments/grasp_stats.py):
+  when each hand lifts, how hard they squeeze and how high on the box's faces just before the box
+  leaves the table, how much the commands shake while it is held; medians by outcome, beside the
+  demonstrator's on the same seeds. Not a figure of the paper; it tells a weak squeeze from a
+  lift out of step.
 - points_vs_box.png (and points_vs_box.json): the first step's attention points of many resets
   over every condition (experiments/point_probe.py), drawn over each side's image and coloured by
   where the box stood, with how well they predict that: before touch the points are all the
@@ -41,9 +46,10 @@ from pathlib import Path
 import numpy as np
 
 from lerobot_hdpl.control import POLICY_PERIOD_S
-from lerobot_hdpl.envs.task import LIFT_MIN_M, PUT_BACK_TOLERANCE_M
+from lerobot_hdpl.envs.task import PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
+from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_first_step
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
@@ -72,6 +78,7 @@ class Rollout:
     heights: np.ndarray  # (T, 3): left hand, right hand, box bottom above the table (m), privileged
     box_offsets: np.ndarray  # (T, 2): the box's horizontal offset from where it stood (m), privileged
     lifted: bool  # both hands held the box LIFT_MIN_M up at some step
+    grasp: GraspTrace  # hand forces, heights and commands per step, privileged
 
 
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
@@ -80,21 +87,22 @@ def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: in
 
     from lerobot_hdpl.policies.sarnn.core import to_unit_range
 
-    lefts, rights, measured, heights, offsets = [], [], [], [], []
+    lefts, rights, measured, offsets = [], [], [], []
+    grasp = GraspTrace()  # also the hands' and box's heights
 
     def keep(obs: dict, batch: dict, _seconds: float, env) -> None:
         lefts.append(obs["pixels"]["left"])
         rights.append(obs["pixels"]["right"])
         measured.append(to_unit_range(batch[OBS_STATE][0]).numpy())  # the model's own [0, 1] units
-        heights.append(env.heights)
         offsets.append(env.box_pos[:2] - env.box_start_pos[:2])
+        grasp.keep(env)
 
     policy.record_trace = True  # cleared by the episode's reset, appended to by every select_action
     info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
     return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
-                   np.stack(measured), trace["state_pred"], trace, np.stack(heights), np.stack(offsets),
-                   bool(info["lifted"]))
+                   np.stack(measured), trace["state_pred"], trace, np.stack(grasp.heights), np.stack(offsets),
+                   bool(info["lifted"]), grasp)
 
 
 def fig5_attention(run: Rollout, every: int = 15, scale: int = 3) -> np.ndarray:
@@ -169,23 +177,6 @@ def fig8_compare(hier: list[Rollout], single: list[Rollout]) -> np.ndarray:
         groups = [(trajs, f"{outcome} ({len(trajs)})", OUTCOME_COLOURS[outcome]) for outcome, trajs in by_outcome]
         return trajectory_plot(groups, f"{name}: {key}")
     return hstack([panel(hier, "union_c", "hierarchical"), panel(single, "c", "single")])
-
-
-LIFT_RISE_M = LIFT_MIN_M
-"""A hand has lifted once it is this far above the lowest point it came down to (the task's lift height)."""
-LIFT_DESCENT_M = 0.05
-"""... and that lowest point is at least this far below where the hand started (it went down to the box)."""
-
-
-def lift_steps(heights: np.ndarray) -> list[int | None]:
-    """For each hand (columns 0 and 1 of `heights`, metres), the first step it is `LIFT_RISE_M` above
-    the lowest point it has come down to, once that is `LIFT_DESCENT_M` below its start; None: never."""
-    steps: list[int | None] = []
-    for z in heights[:, :2].T:
-        lowest = np.minimum.accumulate(z)
-        lifted = (z > lowest + LIFT_RISE_M) & (lowest < z[0] - LIFT_DESCENT_M)
-        steps.append(int(np.argmax(lifted)) if lifted.any() else None)
-    return steps
 
 
 def _lift_panel(heights: np.ndarray, title: str) -> np.ndarray:
@@ -318,6 +309,18 @@ def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: 
     return policy_push, demo_push
 
 
+def write_grasps(runs: list[Rollout], robot: str, out: Path) -> None:
+    """grasps.json / grasps.md: each episode's grasp numbers (experiments/grasp_stats.py) and their
+    medians by outcome, the policy's beside the demonstrator's on the same seeds."""
+    policy_rows = [{"task": r.task, "seed": r.seed, **r.grasp.summary(r.outcome)} for r in runs]
+    demonstrator_rows = [{"task": r.task, "seed": r.seed, **demonstrator_grasp(robot, r.task, r.seed)} for r in runs]
+    record = {who: {"by_outcome": by_outcome(rows), "episodes": rows}
+              for who, rows in (("policy", policy_rows), ("demonstrator", demonstrator_rows))}
+    (out / "grasps.json").write_text(json.dumps(record, indent=2))
+    (out / "grasps.md").write_text(markdown(policy_rows, demonstrator_rows))
+    print(f"[figures] {out / 'grasps.md'}")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=Path, required=True, help="hierarchical_sarnn checkpoint (pretrained_model folder)")
     parser.add_argument("--baseline", type=Path, default=None, help="single_sarnn checkpoint, for Fig. 8")
@@ -350,8 +353,9 @@ def run(args: argparse.Namespace) -> int:
     probe = probe_first_step(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK, args.seed)
     probe_summary = probe.summary()
     written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)
-    (args.out / "points_vs_box.json").parent.mkdir(parents=True, exist_ok=True)
+    args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "points_vs_box.json").write_text(json.dumps(probe_summary, indent=2))
+    write_grasps(runs, args.robot, args.out)
     for name, image in written.items():
         save_png(args.out / name, image)
         print(f"[figures] {args.out / name}")

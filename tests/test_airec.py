@@ -290,7 +290,7 @@ def test_the_demonstrators_grasp_survives_a_right_hand_that_lifts_a_second_late(
     """The learned policy's falls come with an out-of-step lift (docs/investigations.md, "Why the AIREC
     grasps fall"); the demonstrator's grasp shows that such a lift alone does not drop the box."""
     from lerobot_hdpl.envs.rollout import run_expert_episode
-    from lerobot_hdpl.figures import lift_steps
+    from lerobot_hdpl.experiments.grasp_stats import lift_steps
 
     e = AirecBoxLiftEnv(task="blue")
     demonstration = run_expert_episode(e, 1)

@@ -60,6 +60,12 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     probe = json.loads((figs / "points_vs_box.json").read_text())
     assert probe["resets"] == 3 * 12 and probe["tasks"] == ["box_22cm", "box_26cm", "box_32cm"]
     assert probe["box_y_spread_m"] > 0.03  # the three table positions, 5 cm apart
+    grasps = json.loads((figs / "grasps.json").read_text())
+    policy_episodes, demonstrator_episodes = grasps["policy"]["episodes"], grasps["demonstrator"]["episodes"]
+    assert [(e["task"], e["seed"]) for e in policy_episodes] == [(e["task"], e["seed"]) for e in demonstrator_episodes]
+    assert len(policy_episodes) == 3  # one quick-mode episode per shown condition
+    assert grasps["demonstrator"]["by_outcome"]["success"]["episodes"] == 3  # TOMM's demonstrator lifts every box
+    assert "| demonstrator | success | 3 |" in (figs / "grasps.md").read_text()
 
     from lerobot_hdpl.figures import load_policy, rollout
 

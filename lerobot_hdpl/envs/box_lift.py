@@ -372,8 +372,23 @@ class BoxLiftEnv(gym.Env):
         self.data.xfrc_applied[self._box_body, :3] = np.asarray(force_n, dtype=np.float64)
 
     @property
+    def both_grasped(self) -> bool:
+        """Both hands have held the box at once (at some step of this episode)."""
+        return bool(self._monitor and self._monitor.both_grasped)
+
+    @property
+    def last_command(self) -> np.ndarray:
+        """The command the low level last reached (the action's units; the home pose after reset)."""
+        return self._command.copy()
+
+    @property
     def box_pos(self) -> np.ndarray:
         return self.data.qpos[self._box_qpos : self._box_qpos + 3].copy()
+
+    @property
+    def box_tilt_deg(self) -> float:
+        """Angle between the box's vertical axis and the world's (degrees): 0 while it sits level."""
+        return float(np.degrees(np.arccos(np.clip(self.data.xmat[self._box_body][8], -1.0, 1.0))))
 
     @property
     def heights(self) -> np.ndarray:

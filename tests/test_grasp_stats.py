@@ -1,0 +1,97 @@
+"""What `lerobot-hdpl figures` measures of a grasp (experiments/grasp_stats.py; the figures themselves
+are drawn in the quick reproduction test, from real checkpoints)."""
+
+import numpy as np
+import pytest
+
+from lerobot_hdpl.experiments.grasp_stats import LIFT_DESCENT_M, LIFT_RISE_M, GraspTrace, by_outcome, lift_steps, markdown
+
+
+def _hand(start: float, low: float, down_at: int, up_at: int, steps: int = 100) -> np.ndarray:
+    """A hand that starts at `start`, is at `low` from `down_at`, and rises 1.2 cm per step from `up_at`."""
+    z = np.full(steps, start)
+    z[down_at:] = low
+    z[up_at:] = low + 0.012 * np.arange(1, steps - up_at + 1)
+    return z
+
+
+def test_lift_steps_finds_when_each_hand_rises_from_the_box():
+    left = _hand(0.27, 0.13, down_at=30, up_at=50)
+    right = _hand(0.27, 0.13, down_at=32, up_at=60)
+    heights = np.stack([left, right, np.zeros_like(left)], axis=1)
+    # More than 3 cm above the lowest point: the third step of the rise (3.6 cm).
+    assert LIFT_RISE_M == 0.03
+    assert lift_steps(heights) == [52, 62]
+
+
+def test_a_hand_that_never_went_down_to_the_box_has_not_lifted():
+    rising_from_home = 0.27 + 0.01 * np.arange(100)  # up from the start, never down first
+    stays_down = _hand(0.27, 0.13, down_at=30, up_at=100)
+    heights = np.stack([rising_from_home, stays_down, np.zeros(100)], axis=1)
+    assert lift_steps(heights) == [None, None]
+    # A dip shallower than LIFT_DESCENT_M is not a reach to the box either.
+    shallow = _hand(0.27, 0.27 - LIFT_DESCENT_M / 2, down_at=30, up_at=50)
+    assert lift_steps(np.stack([shallow, shallow, np.zeros(100)], axis=1)) == [None, None]
+
+
+def _demonstration_grasp(squeeze_m: tuple[float, float] | None = None, late_right_from: int | None = None) -> dict:
+    """The AIREC demonstrator's blue-box episode of seed 1 through a GraspTrace, optionally pressing
+    `squeeze_m` past the faces, or with the right arm held still for 10 steps (1 s) from `late_right_from`."""
+    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv, AirecExpert
+
+    env = AirecBoxLiftEnv(task="blue")
+    try:
+        env.reset(seed=1)
+        if squeeze_m is not None:
+            expert = type("PressingLess", (AirecExpert,), {"SQUEEZE_M": squeeze_m})
+            env._expert = expert(env.robot, env.condition, env.box_start_pos, np.random.default_rng(1))
+        trace, held, info = GraspTrace(), None, {}
+        for step in range(env.episode_steps):
+            trace.keep(env)
+            command = env.expert_action()
+            if late_right_from is not None and late_right_from <= step < late_right_from + 10:
+                held = command[6:].copy() if held is None else held
+                command[6:] = held
+            _, _, terminated, truncated, info = env.step(command)
+            if terminated or truncated:
+                break
+        return trace.summary(info["outcome"])
+    finally:
+        env.close()
+
+
+@pytest.mark.slow
+def test_the_grasp_numbers_tell_a_weak_squeeze_from_a_late_hand():
+    """docs/investigations.md, "Why the AIREC grasps fall": the two kinds of fall differ in these numbers."""
+    plain = _demonstration_grasp()
+    assert plain["outcome"] == "success" and plain["lift_lag_steps"] == 0
+    assert min(plain["squeeze_n"]) > 20.0  # the pads pressed 2-3 cm past the faces
+    assert plain["command_jitter"] < 0.01 and plain["max_tilt_deg"] < 3.0 and plain["max_hand_gap_cm"] < 1.0
+    assert all(1.0 < h < 5.0 for h in plain["palm_above_box_centre_cm"])  # above the centre, on the faces
+
+    weak = _demonstration_grasp(squeeze_m=(0.005, 0.005))
+    assert max(weak["squeeze_n"]) < 0.6 * min(plain["squeeze_n"]), (weak["squeeze_n"], plain["squeeze_n"])
+    assert weak["lift_lag_steps"] == 0
+
+    late = _demonstration_grasp(late_right_from=plain["lift_steps"][0] - 6)  # about where the lift command starts
+    assert late["lift_lag_steps"] >= 5 and late["max_hand_gap_cm"] > 3.0, late
+    assert late["squeeze_n"] is not None
+
+
+def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
+    def row(outcome, lag, squeeze, left=10, right=12):
+        return {"outcome": outcome, "lift_steps": [left, right], "lift_lag_steps": lag, "box_up_step": 20,
+                "squeeze_n": squeeze, "palm_above_box_centre_cm": None, "command_jitter": 0.01,
+                "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0}
+
+    rows = [row("fall", 2, [10.0, 20.0]), row("fall", 6, [30.0, 40.0]), row("fall", None, None, right=None),
+            row("success", 0, [33.0, 33.0])]
+    summary = by_outcome(rows)
+    assert summary["fall"]["episodes"] == 3 and summary["fall"]["one_hand_never_lifted"] == 1
+    assert summary["fall"]["lift_lag_steps"] == 4.0
+    assert summary["fall"]["squeeze_n"] == [20.0, 30.0]  # per hand, the two episodes that have it
+    assert summary["fall"]["palm_above_box_centre_cm"] is None
+    assert summary["success"]["one_hand_never_lifted"] == 0
+    table = markdown(rows, [row("success", 0, [33.0, 33.0])])
+    assert "| policy | fall | 3 | 4 | 1 | 20 / 30 |" in table
+    assert "| demonstrator | success | 1 | 0 | 0 | 33 / 33 |" in table
