@@ -152,12 +152,17 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     start = time.perf_counter()
     dataset_root = out / "dataset"
     n_episodes = PROTOCOL_EPISODES[robot] if budget.episodes is None else budget.episodes
-    print(f"[reproduce] {robot}: recording {n_episodes} demonstrations into {dataset_root}", flush=True)
+    # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
+    info = dataset_root / "meta" / "info.json"
+    recorded_before = json.loads(info.read_text()).get("total_episodes", 0) if info.exists() else 0
+    print(f"[reproduce] {robot}: " + (f"reusing the {n_episodes} demonstrations in {dataset_root}"
+                                      if recorded_before >= n_episodes else
+                                      f"recording {n_episodes} demonstrations into {dataset_root}"), flush=True)
     run_logged([console_script("lerobot-hdpl"), "collect", "--robot", robot, "--root", str(dataset_root),
                 "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes),
                 *(["--command-noise", str(command_noise)] if command_noise else [])],
                out / "collect.log", quiet=quiet)
-    timings["collect_s"] = time.perf_counter() - start
+    timed("collect_s", recorded_before >= n_episodes, start)
 
     jobs = max(1, min(len(policies), jobs or os.cpu_count() or 1))
     threads = max(1, (os.cpu_count() or 1) // jobs) if jobs > 1 else None

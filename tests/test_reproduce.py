@@ -41,10 +41,13 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     # A second run redoes nothing: no training or evaluation log is rewritten.
     logs = sorted((out / "tomm").rglob("*.log"))
     stamps = {p: p.stat().st_mtime_ns for p in logs if "collect" not in p.name}
-    subprocess.run(cmd, check=True, timeout=300)
+    second = subprocess.run(cmd, check=True, timeout=300, capture_output=True, text=True)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
-    # ... and keeps the training times of the first run rather than the ~0 s of the skip.
-    assert json.loads((out / "tomm" / "run.json").read_text())["timings_s"]["train_single_sarnn_s"] == run["timings_s"]["train_single_sarnn_s"]
+    assert "reusing the 4 demonstrations" in second.stdout
+    # ... and keeps the times of the first run rather than the ~0 s of the skip.
+    rerun = json.loads((out / "tomm" / "run.json").read_text())["timings_s"]
+    assert rerun["train_single_sarnn_s"] == run["timings_s"]["train_single_sarnn_s"]
+    assert rerun["collect_s"] == run["timings_s"]["collect_s"]
 
     # The figures come from the same checkpoints, run in closed loop with their traces.
     hier = out / "tomm" / "train" / "hierarchical_sarnn" / "checkpoints" / "last" / "pretrained_model"
