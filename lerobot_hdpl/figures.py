@@ -190,24 +190,18 @@ def _lift_panel(heights: np.ndarray, title: str) -> np.ndarray:
                      ylabel="cm above table")
 
 
-def fig_lift_heights(runs: list[Rollout], robot: str, untaught: str) -> np.ndarray:
+def fig_lift_heights(runs: list[Rollout], demonstrations: dict, untaught: str) -> np.ndarray:
     """Hands' and box's heights of the policy (left column) against the demonstrator on the same
-    seed (right column): an untaught-condition episode, and the first one that dropped the box."""
-    from lerobot_hdpl.envs.registry import ENVS
-    from lerobot_hdpl.envs.rollout import run_expert_episode
-
+    seed (right column, from `demonstrations`: (task, seed) -> (GraspTrace, outcome)): an
+    untaught-condition episode, and the first one that dropped the box."""
     shown = [next(r for r in runs if r.task == untaught)]
     shown += [r for r in runs if r.outcome == "fall" and r is not shown[0]][:1]
     rows = []
     for run in shown:
-        env = ENVS[robot](task=run.task)
-        try:
-            expert = run_expert_episode(env, run.seed)
-        finally:
-            env.close()
+        demonstration, outcome = demonstrations[run.task, run.seed]
         rows.append(hstack([
             _lift_panel(run.heights, f"policy, {run.task} seed {run.seed}: {run.outcome}"),
-            _lift_panel(np.stack(expert.heights), f"demonstrator, same seed: {expert.outcome}"),
+            _lift_panel(np.stack(demonstration.heights), f"demonstrator, same seed: {outcome}"),
         ]))
     return vstack(rows)
 
@@ -309,11 +303,12 @@ def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: 
     return policy_push, demo_push
 
 
-def write_grasps(runs: list[Rollout], robot: str, out: Path) -> None:
+def write_grasps(runs: list[Rollout], demonstrations: dict, out: Path) -> None:
     """grasps.json / grasps.md: each episode's grasp numbers (experiments/grasp_stats.py) and their
     medians by outcome, the policy's beside the demonstrator's on the same seeds."""
     policy_rows = [{"task": r.task, "seed": r.seed, **r.grasp.summary(r.outcome)} for r in runs]
-    demonstrator_rows = [{"task": r.task, "seed": r.seed, **demonstrator_grasp(robot, r.task, r.seed)} for r in runs]
+    demonstrator_rows = [{"task": task, "seed": seed, **trace.summary(outcome)}
+                         for (task, seed), (trace, outcome) in demonstrations.items()]  # in the runs' order
     record = {who: {"by_outcome": by_outcome(rows), "episodes": rows}
               for who, rows in (("policy", policy_rows), ("demonstrator", demonstrator_rows))}
     (out / "grasps.json").write_text(json.dumps(record, indent=2))
@@ -335,11 +330,13 @@ def run(args: argparse.Namespace) -> int:
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
             for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
     untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]
+    # The demonstrator on every episode's seed, once: the lift-height figure and the grasp numbers.
+    demonstrations = {(r.task, r.seed): demonstrator_grasp(args.robot, r.task, r.seed) for r in runs}
     written = {
         "fig5_attention.png": fig5_attention(untaught[0]),
         "fig6_force.png": fig6_force(untaught[0]),
         "fig7_pca_states.png": fig7_pca(runs),
-        "lift_heights.png": fig_lift_heights(runs, args.robot, UNTAUGHT_TASK[args.robot]),
+        "lift_heights.png": fig_lift_heights(runs, demonstrations, UNTAUGHT_TASK[args.robot]),
     }
     # The push needs a lifted box: the first untaught episode that lifted it, else any that did.
     pushed = next((r for r in [*untaught, *runs] if r.lifted), untaught[0])
@@ -355,7 +352,7 @@ def run(args: argparse.Namespace) -> int:
     written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "points_vs_box.json").write_text(json.dumps(probe_summary, indent=2))
-    write_grasps(runs, args.robot, args.out)
+    write_grasps(runs, demonstrations, args.out)
     for name, image in written.items():
         save_png(args.out / name, image)
         print(f"[figures] {args.out / name}")

@@ -154,15 +154,15 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     n_episodes = PROTOCOL_EPISODES[robot] if budget.episodes is None else budget.episodes
     # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
     info = dataset_root / "meta" / "info.json"
-    recorded_before = json.loads(info.read_text()).get("total_episodes", 0) if info.exists() else 0
+    reusing = info.exists() and json.loads(info.read_text()).get("total_episodes", 0) >= n_episodes
     print(f"[reproduce] {robot}: " + (f"reusing the {n_episodes} demonstrations in {dataset_root}"
-                                      if recorded_before >= n_episodes else
+                                      if reusing else
                                       f"recording {n_episodes} demonstrations into {dataset_root}"), flush=True)
     run_logged([console_script("lerobot-hdpl"), "collect", "--robot", robot, "--root", str(dataset_root),
                 "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes),
                 *(["--command-noise", str(command_noise)] if command_noise else [])],
                out / "collect.log", quiet=quiet)
-    timed("collect_s", recorded_before >= n_episodes, start)
+    timed("collect_s", reusing, start)
 
     jobs = max(1, min(len(policies), jobs or os.cpu_count() or 1))
     threads = max(1, (os.cpu_count() or 1) // jobs) if jobs > 1 else None

@@ -127,8 +127,8 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def demonstrator_grasp(robot: str, task: str, seed: int) -> dict:
-    """The scripted demonstrator's episode of `seed` on `task`, summarised as a policy's is."""
+def demonstrator_grasp(robot: str, task: str, seed: int) -> tuple[GraspTrace, str]:
+    """The scripted demonstrator's episode of `seed` on `task`, traced as a policy's is; and its outcome."""
     from lerobot_hdpl.envs.registry import ENVS
     from lerobot_hdpl.envs.rollout import run_expert_episode
 
@@ -137,4 +137,4 @@ def demonstrator_grasp(robot: str, task: str, seed: int) -> dict:
         episode = run_expert_episode(env, seed, on_step=trace.keep)
     finally:
         env.close()
-    return trace.summary(episode.outcome)
+    return trace, episode.outcome
