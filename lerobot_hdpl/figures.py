@@ -56,7 +56,9 @@ from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
                 "lift_heights.png", "sideways_drift.png", "points_vs_box.png")
-"""What `run` writes into --out (fig8_hier_vs_single.png only with --baseline)."""
+"""The PNGs `run` writes into --out (fig8_hier_vs_single.png only with --baseline)."""
+FIGURE_RECORDS = ("points_vs_box.json", "grasps.json", "grasps.md")
+"""... and the numbers it writes beside them."""
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
 FIGURE_TASKS = {"tomm": ("box_26cm", "box_32cm", "box_22cm"), "airec": ("fabric", "cardboard", "blue", "white", "untrained")}

@@ -47,7 +47,7 @@ from lerobot_hdpl.experiments.pipeline import (
     training_finished,
 )
 from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, UNTAUGHT_TASK, ConditionResult, markdown_table, write_tables
-from lerobot_hdpl.figures import FIGURE_FILES
+from lerobot_hdpl.figures import FIGURE_FILES, FIGURE_RECORDS
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
 """The paper's comparison; the default of --policies."""
@@ -237,7 +237,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
     sources_path = out / "figures" / "checkpoints.json"
     sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
-    drawn = [out / "figures" / f for f in FIGURE_FILES]
+    drawn = [out / "figures" / f for f in (*FIGURE_FILES, *FIGURE_RECORDS)]  # a folder missing a newer one redraws
     drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else {}
     # A continued training redraws them (figures from before this list was kept: by their age).
     figures_current = all(f.exists() for f in drawn) and all(

@@ -133,6 +133,13 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
         assert row["train_s"] > 0
     params = {r["policy"]: r["parameters"] for r in comparison}
     assert params["hierarchical_sarnn"] < params["act"] and params["single_sarnn"] < params["diffusion"]
+
+    # A folder whose figures lack one that a newer version writes gets them redrawn, and nothing else.
+    (figs / "grasps.md").unlink()
+    subprocess.run(cmd, check=True, timeout=300)
+    assert (figs / "grasps.md").exists()
+    assert {p: p.stat().st_mtime_ns for p in stamps if p.name != "figures.log"} == {
+        p: t for p, t in stamps.items() if p.name != "figures.log"}
     run = json.loads((out / "tomm" / "run.json").read_text())
     assert run["policies"] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
     assert run["timings_s"]["train_single_sarnn_s"] == first_timings["train_single_sarnn_s"]
