@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -77,10 +78,14 @@ class Rollout:
     measured_state: np.ndarray  # (T, S), the policy's [0, 1] units
     predicted_state: np.ndarray  # (T, S): predicted at step t for step t + 1
     trace: dict[str, np.ndarray]  # (T, ...) per key
-    heights: np.ndarray  # (T, 3): left hand, right hand, box bottom above the table (m), privileged
     box_offsets: np.ndarray  # (T, 2): the box's horizontal offset from where it stood (m), privileged
     lifted: bool  # both hands held the box LIFT_MIN_M up at some step
-    grasp: GraspTrace  # hand forces, heights and commands per step, privileged
+    grasp: GraspTrace  # hands' and box's heights, hand forces and commands per step, privileged
+
+    @cached_property
+    def heights(self) -> np.ndarray:
+        """(T, 3): left hand, right hand, box bottom above the table (m), from the grasp trace."""
+        return np.stack(self.grasp.heights)
 
 
 def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> Rollout:
@@ -90,7 +95,7 @@ def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: in
     from lerobot_hdpl.policies.sarnn.core import to_unit_range
 
     lefts, rights, measured, offsets = [], [], [], []
-    grasp = GraspTrace()  # also the hands' and box's heights
+    grasp = GraspTrace()
 
     def keep(obs: dict, batch: dict, _seconds: float, env) -> None:
         lefts.append(obs["pixels"]["left"])
@@ -103,7 +108,7 @@ def rollout(policy, preprocessor, postprocessor, robot: str, task: str, seed: in
     info, state_names = run_episode(policy, preprocessor, postprocessor, robot, task, seed, on_step=keep)
     trace = {k: v[:, 0].float().numpy() for k, v in policy.stacked_trace().items()}
     return Rollout(task, seed, info["outcome"], np.stack(lefts), np.stack(rights), state_names,
-                   np.stack(measured), trace["state_pred"], trace, np.stack(grasp.heights), np.stack(offsets),
+                   np.stack(measured), trace["state_pred"], trace, np.stack(offsets),
                    bool(info["lifted"]), grasp)
 
 

@@ -29,6 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
+from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS, SARNN_FIELD_OVERRIDES, Budget
 from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows, write_comparison
@@ -153,8 +154,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     dataset_root = out / "dataset"
     n_episodes = PROTOCOL_EPISODES[robot] if budget.episodes is None else budget.episodes
     # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
-    info = dataset_root / "meta" / "info.json"
-    reusing = info.exists() and json.loads(info.read_text()).get("total_episodes", 0) >= n_episodes
+    reusing = (recorded_episodes(dataset_root) or 0) >= n_episodes
     print(f"[reproduce] {robot}: " + (f"reusing the {n_episodes} demonstrations in {dataset_root}"
                                       if reusing else
                                       f"recording {n_episodes} demonstrations into {dataset_root}"), flush=True)

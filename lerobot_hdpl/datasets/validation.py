@@ -55,6 +55,12 @@ def check_dataset_for_robot(meta, robot, fps: int | None = None) -> None:
     check_features_match(meta.features, robot_dataset_features(robot, use_videos), str(meta.root))
 
 
+def recorded_episodes(root: Path) -> int | None:
+    """How many episodes the LeRobotDataset in `root` holds (its meta/info.json); None: none there."""
+    info = Path(root) / "meta" / "info.json"
+    return int(json.loads(info.read_text())["total_episodes"]) if info.is_file() else None
+
+
 def describe_existing(root: Path) -> str | None:
     """None when `root` may receive a new dataset (missing or empty); else what is there."""
     root = Path(root)

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.closed_loop import load_policy
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, save_png, vstack
 from lerobot_hdpl.policies.sarnn.core import to_unit_range
@@ -147,10 +148,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    info_path = args.dataset / "meta" / "info.json"
-    if not info_path.is_file():
+    total = recorded_episodes(args.dataset)
+    if total is None:
         raise FileNotFoundError(f"--dataset {args.dataset} is not a LeRobotDataset folder (no meta/info.json)")
-    total = json.loads(info_path.read_text())["total_episodes"]
     missing = sorted(set(args.episodes) - set(range(total)))
     if missing:
         raise ValueError(f"--episodes {missing} not in {args.dataset}, which has episodes 0-{total - 1}")
