@@ -7,6 +7,7 @@ from lerobot.datasets import EpisodeAwareSampler
 from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
 import lerobot_hdpl  # noqa: F401  (registers the policy types)
+from lerobot_hdpl.policies.sarnn import core as sarnn_core
 from lerobot_hdpl.policies.sarnn.core import to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_config, make_policy, sequence_batch, step_batch
 
@@ -494,3 +495,21 @@ def test_push_model_to_hub_uploads_a_loadable_checkpoint_offline(tmp_path, monke
     loaded = get_policy_class("hierarchical_sarnn").from_pretrained(folder)
     for k, v in policy.state_dict().items():
         assert torch.equal(v, loaded.state_dict()[k])
+
+
+@pytest.mark.parametrize("fast_bf16", [True, False])
+def test_bf16_is_used_only_on_a_cpu_with_fast_bf16_convolutions(monkeypatch, fast_bf16):
+    # On an AVX2-only CPU a bf16 convolution takes PyTorch's reference loop, slower than fp32.
+    monkeypatch.setattr(sarnn_core, "cpu_runs_bf16", lambda: fast_bf16)
+    core = make_policy(train_bf16=True, inference_bf16=True).model
+    cpu = torch.device("cpu")
+
+    def autocast_on(part: str) -> bool:
+        with core._conv_autocast(cpu, part):
+            return torch.is_autocast_enabled("cpu")
+
+    core.train()
+    assert (autocast_on("codec"), autocast_on("points")) == (fast_bf16, False)  # the points train in fp32
+    core.eval()
+    with torch.no_grad():
+        assert autocast_on("points") == fast_bf16

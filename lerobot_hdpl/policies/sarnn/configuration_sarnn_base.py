@@ -66,10 +66,10 @@ class SarnnConfigBase(PreTrainedConfig):
         start_at_episode_start: Start sequences only at each episode's first frame, from a zero state (False: at any frame, padded past the end). Exact when episodes have sequence_length frames; LeRobot's sampler skips shorter episodes (with a warning) and starts longer ones at each of their first L - sequence_length + 1 frames.
         conv_chunk_frames: Images per chunk of the conv encoders/decoders in training (small chunks stay in the CPU's cache).
         activation_checkpointing: Recompute each chunk's conv activations in backward instead of keeping them (a 24 x 180 batch then fits in a few GB).
-        train_bf16: In training, run the image encoder and decoder under bf16 autocast on CPU (AMX); the position encoder, softmax, LSTMs and losses stay fp32.
+        train_bf16: In training, run the image encoder and decoder under bf16 autocast on a CPU with fast bf16 (AVX-512, AMX; elsewhere fp32, which is faster there); the position encoder, softmax, LSTMs and losses stay fp32.
 
     Inference:
-        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on CPU: about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
+        inference_bf16: In select_action, run the position encoder (and the image codec, when asked for images) under bf16 autocast on a CPU with fast bf16 (as train_bf16): about 2x faster, but attention points can jump between near-equal peaks (off: the fp32 the position encoder was trained in).
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
         record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
         measured_input_weight: Weight of the measured sensors and attention points in each select_action input; the rest is the model's own prediction of them from the step before (EIPL's input_param, a low-pass filter; 1.0: measured only).

@@ -20,6 +20,8 @@ maps predictions back so LeRobot's unnormalizer returns physical units.
 from __future__ import annotations
 
 import contextlib
+import functools
+import logging
 
 import torch
 import torch.nn.functional as F  # noqa: N812
@@ -30,6 +32,20 @@ from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 from lerobot_hdpl.policies.sarnn.layers import LEAKY_SLOPE, SarnnVision, init_weights_like_keras
 
 SIDES = ("left", "right")
+
+
+@functools.cache
+def cpu_runs_bf16() -> bool:
+    """Whether PyTorch's oneDNN runs bf16 convolutions on this CPU (AVX-512 and newer).
+
+    Without it (an AVX2-only CPU) a bf16 convolution falls back to PyTorch's reference loop: a
+    training step of one AIREC episode pair took 8.9 s with the bf16 image codec against 2.1 s in
+    fp32 on a 2-core AVX2 machine. So bf16 is only used where it is fast.
+    """
+    try:
+        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())  # the test PyTorch dispatches on
+    except (AttributeError, RuntimeError):  # not in every build: the capability it amounts to
+        return torch.backends.cpu.get_cpu_capability() == "AVX512"
 
 
 def to_unit_range(x: Tensor) -> Tensor:
@@ -156,6 +172,11 @@ class SarnnCore(nn.Module):
             on = self.config.train_bf16 and part == "codec"
         else:
             on = self.config.inference_bf16
+        if on and not cpu_runs_bf16():
+            if not getattr(self, "_said_no_bf16", False):
+                logging.info("bf16 asked for, but this CPU has no fast bf16 convolutions (AVX-512): fp32 instead")
+                self._said_no_bf16 = True
+            on = False
         return torch.autocast("cpu", dtype=torch.bfloat16) if on else contextlib.nullcontext()
 
     def _no_autocast(self, device: torch.device):
