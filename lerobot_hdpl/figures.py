@@ -55,9 +55,11 @@ from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, lin
 from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_first_step
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
-FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", "fig8_hier_vs_single.png",
+COMPARISON_FIGURE = "fig8_hier_vs_single.png"
+"""The one figure that needs --baseline (a single_sarnn checkpoint)."""
+FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", COMPARISON_FIGURE,
                 "lift_heights.png", "sideways_drift.png", "points_vs_box.png")
-"""The PNGs `run` writes into --out (fig8_hier_vs_single.png only with --baseline)."""
+"""The PNGs `run` writes into --out (COMPARISON_FIGURE only with --baseline)."""
 FIGURE_RECORDS = ("points_vs_box.json", "grasps.json", "grasps.md")
 """... and the numbers it writes beside them."""
 
@@ -353,7 +355,7 @@ def run(args: argparse.Namespace) -> int:
         base, base_pre, base_post = load_policy(args.baseline)
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)
                   for i in range(args.episodes)]
-        written["fig8_hier_vs_single.png"] = fig8_compare(untaught, single)
+        written[COMPARISON_FIGURE] = fig8_compare(untaught, single)
     probe = probe_first_step(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK, args.seed)
     probe_summary = probe.summary()
     written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)

@@ -10,7 +10,7 @@
 4. writes the table (Markdown + JSON, the paper's numbers beside ours) under `--out`, and the
    comparison of all policies run so far (parameters, training time, latency, success),
 5. draws Figs. 5-8, the hands' lift heights and the box's sideways drift (with a push test) from
-   the two SARNN checkpoints (`lerobot-hdpl figures`),
+   the hierarchical checkpoint (`lerobot-hdpl figures`; Fig. 8 when the run has single_sarnn too),
 6. with `--learning-curve`, evaluates every saved SARNN checkpoint the same way (success vs steps).
 
 Every step is resumable: a finished dataset, training or evaluation is not redone. Asking a finished
@@ -48,7 +48,7 @@ from lerobot_hdpl.experiments.pipeline import (
     training_finished,
 )
 from lerobot_hdpl.experiments.tables import PAPER_TRIALS, TEST_TASKS, UNTAUGHT_TASK, ConditionResult, markdown_table, write_tables
-from lerobot_hdpl.figures import FIGURE_FILES, FIGURE_RECORDS
+from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES, FIGURE_RECORDS
 
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
 """The paper's comparison; the default of --policies."""
@@ -235,24 +235,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
-    sources_path = out / "figures" / "checkpoints.json"
-    sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
-    drawn = [out / "figures" / f for f in (*FIGURE_FILES, *FIGURE_RECORDS)]  # a folder missing a newer one redraws
-    drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else {}
-    # A continued training redraws them (figures from before this list was kept: by their age).
-    figures_current = all(f.exists() for f in drawn) and all(
-        made_from(f, drawn_from.get(p), checkpoints[p]) for f in drawn for p in sources)
-    if set(POLICIES) <= set(checkpoints) and not figures_current:
-        start = time.perf_counter()
-        figure_episodes = 1 if budget.name == "quick" else 3
-        run_logged([console_script("lerobot-hdpl"), "figures", "--robot", robot,
-                    "--policy", str(checkpoints["hierarchical_sarnn"]), "--baseline", str(checkpoints["single_sarnn"]),
-                    "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(out / "figures")],
-                   out / "figures.log", quiet=quiet)
-        sources_path.write_text(json.dumps(sources, indent=2))
-        timings["figures_s"] = time.perf_counter() - start
-    elif "figures_s" in previous:
-        timings["figures_s"] = previous["figures_s"]
+    if "hierarchical_sarnn" in checkpoints:
+        draw_figures(out, robot, checkpoints, seed, budget, quiet, timings, previous)
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
@@ -262,6 +246,39 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
     return results
+
+
+def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int, budget: Budget, quiet: bool,
+                 timings: dict[str, float], previous: dict[str, float]) -> None:
+    """`lerobot-hdpl figures` from this run's hierarchical checkpoint, and Fig. 8 against its
+    single_sarnn one when the run has it; skipped when what is drawn came from those saves."""
+    figures = out / "figures"
+    sources_path = figures / "checkpoints.json"
+    sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
+    single = checkpoints.get("single_sarnn")
+    files = [f for f in FIGURE_FILES if single is not None or f != COMPARISON_FIGURE]
+    drawn = [figures / f for f in (*files, *FIGURE_RECORDS)]  # a folder missing a newer one redraws
+    drawn_from = json.loads(sources_path.read_text()) if sources_path.exists() else {}
+    # A continued training redraws them (figures from before this list was kept: by their age).
+    if all(f.exists() for f in drawn) and all(
+            made_from(f, drawn_from.get(p), checkpoints[p]) for f in drawn for p in sources):
+        if "figures_s" in previous:
+            timings["figures_s"] = previous["figures_s"]
+        return
+    start = time.perf_counter()
+    command = [console_script("lerobot-hdpl"), "figures", "--robot", robot, "--policy", str(checkpoints["hierarchical_sarnn"])]
+    if single is not None:
+        command += ["--baseline", str(single)]
+    elif (figures / COMPARISON_FIGURE).exists():
+        # It shows an older hierarchical save than the figures about to be drawn.
+        (figures / COMPARISON_FIGURE).unlink()
+        print(f"[reproduce] {robot}: removed {figures / COMPARISON_FIGURE}, drawn from an earlier hierarchical_sarnn "
+              "save; run with --policies hierarchical_sarnn single_sarnn to redraw it", flush=True)
+    figure_episodes = 1 if budget.name == "quick" else 3
+    run_logged([*command, "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(figures)],
+               out / "figures.log", quiet=quiet)
+    sources_path.write_text(json.dumps(sources, indent=2))
+    timings["figures_s"] = time.perf_counter() - start
 
 
 def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:

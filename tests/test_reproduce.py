@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from lerobot_hdpl.experiments.pipeline import prune_superseded_checkpoints, read_outcomes
-from lerobot_hdpl.figures import FIGURE_FILES
+from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES
 
 CLI = str(Path(sys.executable).parent / "lerobot-hdpl")
 
@@ -160,6 +160,15 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert act_eval.stat().st_mtime_ns == act_stamp
     continued = json.loads((out / "tomm" / "run.json").read_text())["timings_s"]
     assert continued["train_single_sarnn_s"] > first_timings["train_single_sarnn_s"]
+
+    # The hierarchical policy alone gets its figures too. Continued past the single one's save, it
+    # redraws them without Fig. 8, and removes the Fig. 8 that showed its earlier save.
+    alone = subprocess.run([*cmd, "--steps", "8", "--policies", "hierarchical_sarnn"], check=True, timeout=600,
+                           capture_output=True, text=True)
+    assert "removed" in alone.stdout and not (figs / COMPARISON_FIGURE).exists()
+    drawn_from = json.loads((figs / "checkpoints.json").read_text())
+    assert list(drawn_from) == ["hierarchical_sarnn"] and "000008" in drawn_from["hierarchical_sarnn"]
+    assert all((figs / name).stat().st_mtime_ns > act_stamp for name in FIGURE_FILES if name != COMPARISON_FIGURE)
 
 
 def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):
