@@ -25,7 +25,7 @@ from pathlib import Path
 import torch
 
 from lerobot_hdpl.experiments.comparison import latency_summary
-from lerobot_hdpl.policies.sarnn.core import SIDES, to_unit_range
+from lerobot_hdpl.policies.sarnn.core import SIDES, cpu_runs_bf16, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch, step_batch
 
 
@@ -109,6 +109,8 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_policy_latency.json"))
     args = p.parse_args()
+    if not cpu_runs_bf16():
+        print("this CPU has no fast bf16 convolutions (AVX-512): the bf16 variants run in fp32", flush=True)
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
 
@@ -205,6 +207,7 @@ def main() -> None:
         "summary": summary,
         "bf16_accuracy": accuracy,
         "torch": torch.__version__,
+        "cpu_runs_bf16": cpu_runs_bf16(),
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(payload, indent=2))

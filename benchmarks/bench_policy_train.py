@@ -32,7 +32,7 @@ from pathlib import Path
 
 import torch
 
-from lerobot_hdpl.policies.sarnn.core import SIDES, masked_mse, to_unit_range
+from lerobot_hdpl.policies.sarnn.core import SIDES, cpu_runs_bf16, masked_mse, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch
 
 
@@ -209,6 +209,8 @@ def main() -> None:
         out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=child_env).stdout
         return json.loads(out.strip().splitlines()[-1])
 
+    if not cpu_runs_bf16():
+        print("this CPU has no fast bf16 convolutions (AVX-512): the bf16 variants run in fp32", flush=True)
     print(
         f"speed: {args.episodes} episodes x {args.speed_steps} steps, {args.rounds} interleaved rounds, "
         f"{args.threads} thread(s), load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs",
@@ -276,6 +278,7 @@ def main() -> None:
         "summary": summary,
         "bf16_accuracy": acc,
         "torch": torch.__version__,
+        "cpu_runs_bf16": cpu_runs_bf16(),
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(payload, indent=2))

@@ -181,9 +181,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         else:
             batch_size, extra_args, recipe = budget.batch_size, train_arguments(robot, budget), sarnn_recipe(robot, budget)
         steps = budget_steps(policy)
+        # One write per line, newline included: print's separate write of the end let the parallel
+        # runs' lines run together.
         print(f"[reproduce] {robot}: training {policy} for {steps} steps (batch {batch_size})"
-              + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else ""),
-              flush=True)
+              + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else "")
+              + "\n", end="", flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
                            steps=steps, batch_size=batch_size, seed=seed, quiet=quiet, extra_args=extra_args,
                            echo_prefix=policy if jobs > 1 else None, threads=threads,
