@@ -237,8 +237,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
-    if "hierarchical_sarnn" in checkpoints:
-        draw_figures(out, robot, checkpoints, seed, budget, quiet, timings, previous)
+    figures_s = draw_figures(out, robot, checkpoints, seed, budget, quiet) if "hierarchical_sarnn" in checkpoints else None
+    if figures_s is not None:
+        timings["figures_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
@@ -250,10 +251,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     return results
 
 
-def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int, budget: Budget, quiet: bool,
-                 timings: dict[str, float], previous: dict[str, float]) -> None:
+def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int, budget: Budget,
+                 quiet: bool) -> float | None:
     """`lerobot-hdpl figures` from this run's hierarchical checkpoint, and Fig. 8 against its
-    single_sarnn one when the run has it; skipped when what is drawn came from those saves."""
+    single_sarnn one when the run has it. Returns the seconds it took; None (nothing drawn) when
+    what is there came from those saves."""
     figures = out / "figures"
     sources_path = figures / "checkpoints.json"
     sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
@@ -264,9 +266,7 @@ def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int,
     # A continued training redraws them (figures from before this list was kept: by their age).
     if all(f.exists() for f in drawn) and all(
             made_from(f, drawn_from.get(p), checkpoints[p]) for f in drawn for p in sources):
-        if "figures_s" in previous:
-            timings["figures_s"] = previous["figures_s"]
-        return
+        return None
     start = time.perf_counter()
     command = [console_script("lerobot-hdpl"), "figures", "--robot", robot, "--policy", str(checkpoints["hierarchical_sarnn"])]
     if single is not None:
@@ -280,7 +280,7 @@ def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int,
     run_logged([*command, "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(figures)],
                out / "figures.log", quiet=quiet)
     sources_path.write_text(json.dumps(sources, indent=2))
-    timings["figures_s"] = time.perf_counter() - start
+    return time.perf_counter() - start
 
 
 def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
