@@ -3,6 +3,7 @@ its numbers are not results), through the installed console scripts."""
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -244,6 +245,31 @@ def test_an_evaluation_of_an_earlier_save_is_stale(tmp_path):
     saved_at = (checkpoints / "000006" / "pretrained_model").stat().st_mtime
     os.utime(evaluation / DONE_MARKER, (saved_at - 60, saved_at - 60))  # evaluated before the save
     assert not evaluation_finished(evaluation, pretrained)
+
+
+def test_a_copied_output_folder_keeps_its_evaluations_and_figures(tmp_path):
+    # `cp -r outputs/reproduce outputs/reproduce_trials50` is how the README gets 50 trials per condition.
+    from lerobot_hdpl.experiments.pipeline import DONE_MARKER, checkpoint_id, evaluation_finished, made_from
+
+    original = tmp_path / "reproduce" / "airec"
+    checkpoints = original / "train" / "hierarchical_sarnn" / "checkpoints"
+    for step in ("000004", "000006"):
+        (checkpoints / step / "pretrained_model").mkdir(parents=True)
+    (checkpoints / "last").symlink_to("000006")
+    evaluation = original / "eval" / "hierarchical_sarnn" / "cardboard"
+    evaluation.mkdir(parents=True)
+    last = checkpoints / "last" / "pretrained_model"
+    (evaluation / DONE_MARKER).write_text(json.dumps({"checkpoint_id": checkpoint_id(last)}))
+    shutil.copytree(tmp_path / "reproduce", tmp_path / "copy", symlinks=True)
+    copy = tmp_path / "copy" / "airec"
+    copied_last = copy / "train" / "hierarchical_sarnn" / "checkpoints" / "last" / "pretrained_model"
+    assert checkpoint_id(copied_last) != checkpoint_id(last)  # another absolute path ...
+    assert evaluation_finished(copy / "eval" / "hierarchical_sarnn" / "cardboard", copied_last)  # ... the same save
+    assert made_from(copy / "figures.json", checkpoint_id(last), copied_last)
+    earlier = checkpoint_id(checkpoints / "000004" / "pretrained_model")
+    assert not made_from(copy / "figures.json", earlier, copied_last)
+    single = str(last).replace("hierarchical_sarnn", "single_sarnn")
+    assert not made_from(copy / "figures.json", single, copied_last)  # another policy's save of that step
 
 
 def _trials_asked(cmd: list[str]) -> int:

@@ -78,7 +78,7 @@ def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, se
     """`profile_checkpoint`, kept in `path` so a resumed reproduction does not time it again."""
     if path.exists():
         cached = json.loads(path.read_text())
-        if cached.get("checkpoint") == str(checkpoint) and made_from(path, cached.get("checkpoint_id"), checkpoint):
+        if made_from(path, cached.get("checkpoint_id"), checkpoint):
             return PolicyProfile(**cached["profile"])
     profile = profile_checkpoint(checkpoint, policy_name, robot, task, seed)
     path.parent.mkdir(parents=True, exist_ok=True)

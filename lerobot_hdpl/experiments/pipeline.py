@@ -262,13 +262,19 @@ def evaluation_finished(output_dir: Path, checkpoint: Path, policy_overrides: di
     return made_from(marker, record.get("checkpoint_id"), checkpoint)
 
 
+SAVE_PATH_PARTS = 4
+"""A save is told apart by the last parts of its path: <policy>/checkpoints/<step>/pretrained_model."""
+
+
 def made_from(record: Path, recorded_id: str | None, checkpoint: Path) -> bool:
     """`record` (an evaluation marker, a latency profile, a figure) came from the save `checkpoint` is now.
 
+    Saves compare by their place in the run folder, not by absolute path, so that a copied or moved
+    output folder (`cp -r outputs/reproduce outputs/reproduce_trials50`) keeps what it holds.
     Records written before ids were kept carry none: they count as current if written after the save.
     """
     if recorded_id is not None:
-        return recorded_id == checkpoint_id(checkpoint)
+        return Path(recorded_id).parts[-SAVE_PATH_PARTS:] == Path(checkpoint_id(checkpoint)).parts[-SAVE_PATH_PARTS:]
     return record.stat().st_mtime >= checkpoint.resolve().stat().st_mtime
 
 
