@@ -268,7 +268,7 @@ def test_a_copied_output_folder_keeps_its_evaluations_and_figures(tmp_path):
     assert made_from(copy / "figures.json", checkpoint_id(last), copied_last)
     earlier = checkpoint_id(checkpoints / "000004" / "pretrained_model")
     assert not made_from(copy / "figures.json", earlier, copied_last)
-    single = str(last).replace("hierarchical_sarnn", "single_sarnn")
+    single = checkpoint_id(last).replace("hierarchical_sarnn", "single_sarnn")
     assert not made_from(copy / "figures.json", single, copied_last)  # another policy's save of that step
 
 
