@@ -43,9 +43,12 @@ def cpu_runs_bf16() -> bool:
     fp32 on a 2-core AVX2 machine. So bf16 is only used where it is fast.
     """
     try:
-        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())  # the test PyTorch dispatches on
+        fast = bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())  # the test PyTorch dispatches on
     except (AttributeError, RuntimeError):  # not in every build: the capability it amounts to
-        return torch.backends.cpu.get_cpu_capability() == "AVX512"
+        fast = torch.backends.cpu.get_cpu_capability() == "AVX512"
+    if not fast:  # once per process (cached)
+        logging.info("this CPU has no fast bf16 convolutions (AVX-512): bf16 autocast falls back to fp32")
+    return fast
 
 
 def to_unit_range(x: Tensor) -> Tensor:
@@ -172,11 +175,7 @@ class SarnnCore(nn.Module):
             on = self.config.train_bf16 and part == "codec"
         else:
             on = self.config.inference_bf16
-        if on and not cpu_runs_bf16():
-            if not getattr(self, "_said_no_bf16", False):
-                logging.info("bf16 asked for, but this CPU has no fast bf16 convolutions (AVX-512): fp32 instead")
-                self._said_no_bf16 = True
-            on = False
+        on = on and cpu_runs_bf16()
         return torch.autocast("cpu", dtype=torch.bfloat16) if on else contextlib.nullcontext()
 
     def _no_autocast(self, device: torch.device):
