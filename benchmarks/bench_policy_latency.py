@@ -25,7 +25,7 @@ from pathlib import Path
 import torch
 
 from lerobot_hdpl.experiments.comparison import latency_summary
-from lerobot_hdpl.policies.sarnn.core import SIDES, cpu_runs_bf16, to_unit_range
+from lerobot_hdpl.policies.sarnn.core import NO_FAST_BF16, SIDES, cpu_runs_bf16, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch, step_batch
 
 
@@ -110,7 +110,7 @@ def main() -> None:
     p.add_argument("--out", default=str(Path(__file__).parent / "results" / "bench_policy_latency.json"))
     args = p.parse_args()
     if not cpu_runs_bf16():
-        print("this CPU has no fast bf16 convolutions (AVX-512): the bf16 variants run in fp32", flush=True)
+        print(f"{NO_FAST_BF16}, the bf16 variants below included", flush=True)
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
 

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import torch
 
-from lerobot_hdpl.policies.sarnn.core import SIDES, cpu_runs_bf16, masked_mse, to_unit_range
+from lerobot_hdpl.policies.sarnn.core import NO_FAST_BF16, SIDES, cpu_runs_bf16, masked_mse, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch
 
 
@@ -210,7 +210,7 @@ def main() -> None:
         return json.loads(out.strip().splitlines()[-1])
 
     if not cpu_runs_bf16():
-        print("this CPU has no fast bf16 convolutions (AVX-512): the bf16 variants run in fp32", flush=True)
+        print(f"{NO_FAST_BF16}, the bf16 variants below included", flush=True)
     print(
         f"speed: {args.episodes} episodes x {args.speed_steps} steps, {args.rounds} interleaved rounds, "
         f"{args.threads} thread(s), load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs",

@@ -32,6 +32,10 @@ from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import SarnnConfigBase
 from lerobot_hdpl.policies.sarnn.layers import LEAKY_SLOPE, SarnnVision, init_weights_like_keras
 
 SIDES = ("left", "right")
+NO_FAST_BF16 = "this CPU has no fast bf16 convolutions (AVX-512): bf16 autocast falls back to fp32"
+"""What the policies log, and the benchmarks print, where `cpu_runs_bf16()` is False."""
+
+logger = logging.getLogger(__name__)
 
 
 @functools.cache
@@ -47,7 +51,7 @@ def cpu_runs_bf16() -> bool:
     except (AttributeError, RuntimeError):  # not in every build: the capability it amounts to
         fast = torch.backends.cpu.get_cpu_capability() == "AVX512"
     if not fast:  # once per process (cached)
-        logging.info("this CPU has no fast bf16 convolutions (AVX-512): bf16 autocast falls back to fp32")
+        logger.info(NO_FAST_BF16)
     return fast
 
 
