@@ -82,7 +82,7 @@ def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
     def row(outcome, lag, squeeze, left=10, right=12):
         return {"outcome": outcome, "lift_steps": [left, right], "lift_lag_steps": lag, "box_up_step": 20,
                 "squeeze_n": squeeze, "palm_above_box_centre_cm": None, "command_jitter": 0.01,
-                "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0}
+                "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0, "closest_face_gap_cm": [-1.0, -0.5]}
 
     rows = [row("fall", 2, [10.0, 20.0]), row("fall", 6, [30.0, 40.0]), row("fall", None, None, right=None),
             row("success", 0, [33.0, 33.0])]
@@ -95,3 +95,42 @@ def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
     table = markdown(rows, [row("success", 0, [33.0, 33.0])])
     assert "| policy | fall | 3 | 4 | 1 | 20 / 30 |" in table
     assert "| demonstrator | success | 1 | 0 | 0 | 33 / 33 |" in table
+    assert table.splitlines()[2].endswith("| 2 | -1 / -0.5 |")
+
+
+def _tomm_grasp(planned_width_m: float | None = None) -> dict:
+    """The TOMM demonstrator's episode of seed 3 on the untaught 22 cm box through a GraspTrace; with
+    `planned_width_m`, its hands planned for a box that wide instead, as a policy that closes to a
+    taught box's span."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    from lerobot_hdpl.envs.tomm import TommBoxLiftEnv, TommExpert
+
+    env = TommBoxLiftEnv(task="box_22cm", render_mode=None)
+    try:
+        env.reset(seed=3)
+        if planned_width_m is not None:
+            planned = SimpleNamespace(condition=dataclasses.replace(env.condition, width_m=planned_width_m),
+                                      box_start_pos=env.box_start_pos, robot=env.robot)
+            env._expert = TommExpert(planned, np.random.default_rng(3))
+        trace, info = GraspTrace(), {}
+        for _ in range(env.episode_steps):
+            trace.keep(env)
+            _, _, terminated, truncated, info = env.step(env.expert_action())
+            if terminated or truncated:
+                break
+        return trace.summary(info["outcome"])
+    finally:
+        env.close()
+
+
+def test_the_closest_face_gap_tells_hands_that_touched_from_hands_closed_to_a_wider_box():
+    touched = _tomm_grasp()
+    assert touched["outcome"] == "success"
+    assert all(-3.0 < gap < -0.3 for gap in touched["closest_face_gap_cm"]), touched  # pressed past the faces
+    # Planned for the taught 32 cm box: the targets stop 16 cm minus the 1.4-2.4 cm squeeze from the
+    # centre, 2.6-3.6 cm outside the 22 cm box's faces (the hands get to about 2.5), and never touch it.
+    short = _tomm_grasp(planned_width_m=0.32)
+    assert short["outcome"] == "fail" and short["squeeze_n"] is None
+    assert all(2.0 < gap < 4.5 for gap in short["closest_face_gap_cm"]), short

@@ -13,7 +13,10 @@ one row per episode and `by_outcome` to medians per outcome:
 - `command_jitter`: RMS second difference of the commands while both hands hold the box (the
   action's units), the step-to-step shake the policy adds;
 - `max_tilt_deg`, `max_hand_gap_cm`: how far the box tilted, and the hands' height difference,
-  while held.
+  while held;
+- `closest_face_gap_cm`: how close each hand came to the box face on its side before the box left
+  the table (negative: pressed past it), which tells hands that never closed to a box's width (the
+  TOMM policies on the untaught 22 cm box) from hands that touched it.
 """
 
 from __future__ import annotations
@@ -59,6 +62,8 @@ class GraspTrace:
     """The command the low level reached in the step before (the action's units)."""
     tilt_deg: list[float] = field(default_factory=list)
     both_grasped: list[bool] = field(default_factory=list)
+    face_gaps: list[np.ndarray] = field(default_factory=list)
+    """Each hand's distance outside its box face (m, `BoxLiftEnv.face_gaps_m`)."""
 
     def keep(self, env) -> None:
         """Record the unwrapped `BoxLiftEnv` as it is now."""
@@ -68,6 +73,7 @@ class GraspTrace:
         self.commands.append(env.last_command)
         self.tilt_deg.append(env.box_tilt_deg)
         self.both_grasped.append(env.both_grasped)
+        self.face_gaps.append(env.face_gaps_m)
 
     def summary(self, outcome: str) -> dict:
         """The episode in one row (None where the event it needs never happened)."""
@@ -80,6 +86,10 @@ class GraspTrace:
                "box_up_step": int(up[0]) if len(up) else None,
                "squeeze_n": None, "palm_above_box_centre_cm": None, "command_jitter": None,
                "max_tilt_deg": None, "max_hand_gap_cm": None}
+        # Up to the lift only: once the box is up (or has fallen over) its faces are no longer where
+        # the hands had to close to.
+        approach = np.stack(self.face_gaps)[: up[0] if len(up) and up[0] > 0 else len(self.face_gaps)]
+        row["closest_face_gap_cm"] = (100 * approach.min(axis=0)).round(1).tolist()
         if len(up) and up[0] > 0:
             before = slice(max(0, up[0] - BEFORE_UP_STEPS), up[0])
             centre = heights[before, 2:3] + self.box_half_height_m
@@ -101,7 +111,7 @@ def by_outcome(rows: list[dict]) -> dict[str, dict]:
         entry: dict = {"episodes": len(group),
                        "one_hand_never_lifted": sum((r["lift_steps"][0] is None) != (r["lift_steps"][1] is None) for r in group)}
         for key in ("lift_lag_steps", "squeeze_n", "palm_above_box_centre_cm", "command_jitter", "max_tilt_deg",
-                    "max_hand_gap_cm"):
+                    "max_hand_gap_cm", "closest_face_gap_cm"):
             values = [r[key] for r in group if r[key] is not None]
             entry[key] = np.round(np.median(np.asarray(values, dtype=np.float64), axis=0), 4).tolist() if values else None
         summary[outcome] = entry
@@ -111,8 +121,9 @@ def by_outcome(rows: list[dict]) -> dict[str, dict]:
 def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
     """The policy's medians by outcome, with the demonstrator's on the same seeds below."""
     header = ("| who | outcome | episodes | right lifts after left (steps) | one hand never lifts | squeeze before "
-              "the box is up, L / R (N) | palms above box centre (cm) | command jitter | max tilt (deg) | max hand height gap (cm) |")
-    lines = [header, "|" + "---|" * 10]
+              "the box is up, L / R (N) | palms above box centre (cm) | command jitter | max tilt (deg) | max hand height gap (cm) | "
+              "closest to its box face before the lift, L / R (cm) |")
+    lines = [header, "|" + "---|" * 11]
 
     def cell(value):
         if value is None:
@@ -123,7 +134,7 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
         for outcome, e in by_outcome(rows).items():
             lines.append(f"| {who} | {outcome} | {e['episodes']} | {cell(e['lift_lag_steps'])} | {e['one_hand_never_lifted']} | "
                          f"{cell(e['squeeze_n'])} | {cell(e['palm_above_box_centre_cm'])} | {cell(e['command_jitter'])} | "
-                         f"{cell(e['max_tilt_deg'])} | {cell(e['max_hand_gap_cm'])} |")
+                         f"{cell(e['max_tilt_deg'])} | {cell(e['max_hand_gap_cm'])} | {cell(e['closest_face_gap_cm'])} |")
     return "\n".join(lines) + "\n"
 
 
