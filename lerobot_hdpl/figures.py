@@ -315,14 +315,22 @@ def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: 
 
 def write_grasps(runs: list[Rollout], demonstrations: dict, out: Path) -> None:
     """grasps.json / grasps.md: each episode's grasp numbers (experiments/grasp_stats.py) and their
-    medians by outcome, the policy's beside the demonstrator's on the same seeds."""
+    medians by outcome, the policy's beside the demonstrator's on the same seeds; over all conditions,
+    then per condition (TOMM's box widths call for different closing)."""
     policy_rows = [{"task": r.task, "seed": r.seed, **r.grasp.summary(r.outcome)} for r in runs]
     demonstrator_rows = [{"task": task, "seed": seed, **trace.summary(outcome)}
                          for (task, seed), (trace, outcome) in demonstrations.items()]  # in the runs' order
-    record = {who: {"by_outcome": by_outcome(rows), "episodes": rows}
+    tasks = list(dict.fromkeys(r.task for r in runs))
+    record = {who: {"by_outcome": by_outcome(rows),
+                    "by_task": {t: by_outcome([r for r in rows if r["task"] == t]) for t in tasks},
+                    "episodes": rows}
               for who, rows in (("policy", policy_rows), ("demonstrator", demonstrator_rows))}
     (out / "grasps.json").write_text(json.dumps(record, indent=2))
-    (out / "grasps.md").write_text(markdown(policy_rows, demonstrator_rows))
+    sections = [f"## All conditions\n\n{markdown(policy_rows, demonstrator_rows)}"]
+    for t in tasks:
+        of_task = [[r for r in rows if r["task"] == t] for rows in (policy_rows, demonstrator_rows)]
+        sections.append(f"## {t}\n\n{markdown(*of_task)}")
+    (out / "grasps.md").write_text("\n".join(sections))
     print(f"[figures] {out / 'grasps.md'}")
 
 

@@ -69,7 +69,14 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     assert [(e["task"], e["seed"]) for e in policy_episodes] == [(e["task"], e["seed"]) for e in demonstrator_episodes]
     assert len(policy_episodes) == 3  # one quick-mode episode per shown condition
     assert grasps["demonstrator"]["by_outcome"]["success"]["episodes"] == 3  # TOMM's demonstrator lifts every box
-    assert "| demonstrator | success | 3 |" in (figs / "grasps.md").read_text()
+    grasps_md = (figs / "grasps.md").read_text()
+    assert "| demonstrator | success | 3 |" in grasps_md
+    # ... and per box width, where the demonstrator presses past each box's faces.
+    assert [line for line in grasps_md.splitlines() if line.startswith("## ")] == [
+        "## All conditions", "## box_26cm", "## box_32cm", "## box_22cm"]
+    for task, entry in grasps["demonstrator"]["by_task"].items():
+        assert entry["success"]["episodes"] == 1, task
+        assert max(entry["success"]["closest_face_gap_cm"]) < 0.0, (task, entry)
 
     from lerobot_hdpl.figures import load_policy, rollout
 
