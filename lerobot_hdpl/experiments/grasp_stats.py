@@ -16,7 +16,7 @@ one row per episode and `by_outcome` to medians per outcome:
   while held;
 - `closest_face_gap_cm`: how close each hand came to the box face on its side before the box left
   the table (negative: pressed past it), which tells hands that never closed to a box's width (the
-  TOMM policies on the untaught 22 cm box) from hands that touched it.
+  1000-step TOMM policies on the untaught 22 cm box) from hands that touched it.
 """
 
 from __future__ import annotations
