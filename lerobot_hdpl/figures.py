@@ -320,16 +320,15 @@ def write_grasps(runs: list[Rollout], demonstrations: dict, out: Path) -> None:
     policy_rows = [{"task": r.task, "seed": r.seed, **r.grasp.summary(r.outcome)} for r in runs]
     demonstrator_rows = [{"task": task, "seed": seed, **trace.summary(outcome)}
                          for (task, seed), (trace, outcome) in demonstrations.items()]  # in the runs' order
-    tasks = list(dict.fromkeys(r.task for r in runs))
-    record = {who: {"by_outcome": by_outcome(rows),
-                    "by_task": {t: by_outcome([r for r in rows if r["task"] == t]) for t in tasks},
-                    "episodes": rows}
-              for who, rows in (("policy", policy_rows), ("demonstrator", demonstrator_rows))}
+    rows = {"policy": policy_rows, "demonstrator": demonstrator_rows}
+    of_task = {t: {who: [r for r in rs if r["task"] == t] for who, rs in rows.items()}
+               for t in dict.fromkeys(r.task for r in runs)}
+    record = {who: {"by_outcome": by_outcome(rs), "by_task": {t: by_outcome(w[who]) for t, w in of_task.items()},
+                    "episodes": rs}
+              for who, rs in rows.items()}
     (out / "grasps.json").write_text(json.dumps(record, indent=2))
     sections = [f"## All conditions\n\n{markdown(policy_rows, demonstrator_rows)}"]
-    for t in tasks:
-        of_task = [[r for r in rows if r["task"] == t] for rows in (policy_rows, demonstrator_rows)]
-        sections.append(f"## {t}\n\n{markdown(*of_task)}")
+    sections += [f"## {t}\n\n{markdown(w['policy'], w['demonstrator'])}" for t, w in of_task.items()]
     (out / "grasps.md").write_text("\n".join(sections))
     print(f"[figures] {out / 'grasps.md'}")
 

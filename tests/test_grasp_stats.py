@@ -34,30 +34,47 @@ def test_a_hand_that_never_went_down_to_the_box_has_not_lifted():
     assert lift_steps(np.stack([shallow, shallow, np.zeros(100)], axis=1)) == [None, None]
 
 
-def _demonstration_grasp(squeeze_m: tuple[float, float] | None = None, late_right_from: int | None = None) -> dict:
-    """The AIREC demonstrator's blue-box episode of seed 1 through a GraspTrace, optionally pressing
-    `squeeze_m` past the faces, or with the right arm held still for 10 steps (1 s) from `late_right_from`."""
-    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv, AirecExpert
-
-    env = AirecBoxLiftEnv(task="blue")
+def _traced_expert_episode(env, seed: int, make_expert=None, edit_command=None) -> dict:
+    """`env`'s demonstrator episode of `seed` through a GraspTrace, its summary row; `make_expert(env)`
+    replaces the demonstrator after reset, `edit_command(step, command)` changes each command in place."""
     try:
-        env.reset(seed=1)
-        if squeeze_m is not None:
-            expert = type("PressingLess", (AirecExpert,), {"SQUEEZE_M": squeeze_m})
-            env._expert = expert(env.robot, env.condition, env.box_start_pos, np.random.default_rng(1))
-        trace, held, info = GraspTrace(), None, {}
+        env.reset(seed=seed)
+        if make_expert is not None:
+            env._expert = make_expert(env)
+        trace, info = GraspTrace(), {}
         for step in range(env.episode_steps):
             trace.keep(env)
             command = env.expert_action()
-            if late_right_from is not None and late_right_from <= step < late_right_from + 10:
-                held = command[6:].copy() if held is None else held
-                command[6:] = held
+            if edit_command is not None:
+                edit_command(step, command)
             _, _, terminated, truncated, info = env.step(command)
             if terminated or truncated:
                 break
         return trace.summary(info["outcome"])
     finally:
         env.close()
+
+
+def _demonstration_grasp(squeeze_m: tuple[float, float] | None = None, late_right_from: int | None = None) -> dict:
+    """The AIREC demonstrator's blue-box episode of seed 1 through a GraspTrace, optionally pressing
+    `squeeze_m` past the faces, or with the right arm held still for 10 steps (1 s) from `late_right_from`."""
+    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv, AirecExpert
+
+    make_expert = edit_command = None
+    if squeeze_m is not None:
+        expert = type("PressingLess", (AirecExpert,), {"SQUEEZE_M": squeeze_m})
+
+        def make_expert(env):
+            return expert(env.robot, env.condition, env.box_start_pos, np.random.default_rng(1))
+    if late_right_from is not None:
+        held = []
+
+        def edit_command(step, command):
+            if late_right_from <= step < late_right_from + 10:
+                if not held:  # the command at the window's first step, kept for all ten
+                    held.append(command[6:].copy())
+                command[6:] = held[0]
+    return _traced_expert_episode(AirecBoxLiftEnv(task="blue"), 1, make_expert, edit_command)
 
 
 @pytest.mark.slow
@@ -107,22 +124,13 @@ def _tomm_grasp(planned_width_m: float | None = None) -> dict:
 
     from lerobot_hdpl.envs.tomm import TommBoxLiftEnv, TommExpert
 
+    def planned_for_another_width(env):
+        planned = SimpleNamespace(condition=dataclasses.replace(env.condition, width_m=planned_width_m),
+                                  box_start_pos=env.box_start_pos, robot=env.robot)
+        return TommExpert(planned, np.random.default_rng(3))
+
     env = TommBoxLiftEnv(task="box_22cm", render_mode=None)
-    try:
-        env.reset(seed=3)
-        if planned_width_m is not None:
-            planned = SimpleNamespace(condition=dataclasses.replace(env.condition, width_m=planned_width_m),
-                                      box_start_pos=env.box_start_pos, robot=env.robot)
-            env._expert = TommExpert(planned, np.random.default_rng(3))
-        trace, info = GraspTrace(), {}
-        for _ in range(env.episode_steps):
-            trace.keep(env)
-            _, _, terminated, truncated, info = env.step(env.expert_action())
-            if terminated or truncated:
-                break
-        return trace.summary(info["outcome"])
-    finally:
-        env.close()
+    return _traced_expert_episode(env, 3, planned_for_another_width if planned_width_m is not None else None)
 
 
 def test_the_closest_face_gap_tells_hands_that_touched_from_hands_closed_to_a_wider_box():
