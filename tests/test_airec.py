@@ -322,7 +322,7 @@ def test_missing_the_box_is_a_fail():
     """An expert aiming 15 cm above the box closes its hands on air: never grasped with both."""
     e = AirecBoxLiftEnv(task="white")
     e.reset(seed=0)
-    e._expert = AirecExpert(e.robot, e.condition, e.box_start_pos + [0, 0, 0.15], np.random.default_rng(0))
+    e.expert = AirecExpert(e.robot, e.condition, e.box_start_pos + [0, 0, 0.15], np.random.default_rng(0))
     for _ in range(151):
         _, _, term, trunc, info = e.step(e.expert_action())
         if term or trunc:
@@ -384,7 +384,7 @@ def test_seeds_vary_the_expert_like_a_person(env):
     for seed in (0, 3, 6):  # same condition (3 positions), three repetitions
         env.reset(seed=seed)
         assert env.condition_info["position_index"] == 0
-        ex = env._expert
+        ex = env.expert
         draws.append((ex.squeeze_depth_m, ex.lift_height_m, ex.action(25).copy(), ex.action(70).copy()))
     assert len({round(d[0], 6) for d in draws}) == 3 and len({round(d[1], 6) for d in draws}) == 3
     assert not np.allclose(draws[0][2], draws[1][2], atol=1e-3)

@@ -71,9 +71,9 @@ def test_seed_reproduces_episode_bit_for_bit():
 
 def test_different_seeds_vary_the_expert(env):
     env.reset(seed=0)
-    first = [env.unwrapped._expert.action(t) for t in (20, 60, 80)]
+    first = [env.unwrapped.expert.action(t) for t in (20, 60, 80)]
     env.reset(seed=3)  # same condition (3 positions), another repetition
-    second = [env.unwrapped._expert.action(t) for t in (20, 60, 80)]
+    second = [env.unwrapped.expert.action(t) for t in (20, 60, 80)]
     assert env.condition_info["position_index"] == 0 and env.condition_info["repetition"] == 1
     assert not all(np.allclose(a, b, atol=1e-3) for a, b in zip(first, second, strict=True))
 
@@ -327,3 +327,14 @@ def test_command_noise_wanders_with_its_std_and_correlation_time():
     assert CommandNoise.for_episode(0.0, size=2, seed=0) is None
     with pytest.raises(ValueError, match="correlation time must be > 0 steps, got 0"):
         CommandNoise(0.03, size=2, rng=np.random.default_rng(0), correlation_steps=0)
+
+
+def test_expert_is_made_at_reset_and_refuses_what_cannot_act():
+    e = TommBoxLiftEnv(task="box_26cm")
+    with pytest.raises(RuntimeError, match="reset"):
+        e.expert
+    e.reset(seed=0)
+    with pytest.raises(TypeError, match="action.*dict"):
+        e.expert = {"action": None}
+    assert e.expert.action(0).shape == (6,)
+    e.close()

@@ -40,7 +40,7 @@ def _traced_expert_episode(env, seed: int, make_expert=None, edit_command=None) 
     try:
         env.reset(seed=seed)
         if make_expert is not None:
-            env._expert = make_expert(env)
+            env.expert = make_expert(env)
         trace, info = GraspTrace(), {}
         for step in range(env.episode_steps):
             trace.keep(env)

@@ -76,7 +76,7 @@ def test_over_squeeze_gives_force_error():
 def test_expert_with_too_deep_squeeze_gives_force_error():
     env = TommBoxLiftEnv(task="box_32cm")
     env.reset(seed=2)
-    for traj in env._expert.trajectories:  # push both hands 8 cm past the faces at the squeeze keyframes
+    for traj in env.expert.trajectories:  # push both hands 8 cm past the faces at the squeeze keyframes
         out = np.sign(traj.values[3][1] - traj.values[4][1])
         traj.values[4:10, 1] -= out * 0.08
     while True:
@@ -91,7 +91,7 @@ def test_expert_with_too_deep_squeeze_gives_force_error():
 def test_missing_the_box_gives_fail():
     env = TommBoxLiftEnv(task="box_22cm")
     env.reset(seed=1)
-    for traj in env._expert.trajectories:  # same motion, 25 cm too high: the hands close on air
+    for traj in env.expert.trajectories:  # same motion, 25 cm too high: the hands close on air
         traj.values[2:11, 2] += 0.25
     while True:
         _, _, term, trunc, info = env.step(env.expert_action())
@@ -106,7 +106,7 @@ def test_missing_the_box_gives_fail():
 def test_one_hand_only_gives_fail():
     env = TommBoxLiftEnv(task="box_26cm")
     env.reset(seed=0)
-    left, right = env._expert.trajectories
+    left, right = env.expert.trajectories
     right.values[:] = right.values[0]  # the right arm never moves
     left.values[6:10] = left.values[5]  # the left hand presses, does not lift, then lets go
     while True:
@@ -140,7 +140,7 @@ def test_opening_the_hands_in_the_air_is_a_drop_reported_as_fail_on_tomm():
 def test_not_putting_back_gives_fail():
     env = TommBoxLiftEnv(task="box_26cm")
     env.reset(seed=0)
-    for traj in env._expert.trajectories:  # put the box down 12 cm further forward
+    for traj in env.expert.trajectories:  # put the box down 12 cm further forward
         traj.values[8:, 0] += 0.12
     while True:
         _, _, term, trunc, info = env.step(env.expert_action())

@@ -350,6 +350,20 @@ class BoxLiftEnv(gym.Env):
         }
 
     # ----------------------------------------------------------------------------------- extras
+    @property
+    def expert(self) -> Expert:
+        """This episode's scripted demonstrator, made at reset. Assign another (or edit its plan) to
+        script a variation of the demonstration: a wrong aim, a late hand, a too-deep squeeze."""
+        if self._expert is None:
+            raise RuntimeError("call reset() before using the expert")
+        return self._expert
+
+    @expert.setter
+    def expert(self, expert: Expert) -> None:
+        if not callable(getattr(expert, "action", None)):
+            raise TypeError(f"expert must have an action(step) method, got {type(expert).__name__}")
+        self._expert = expert
+
     def expert_action(self) -> np.ndarray:
         """The scripted demonstrator's next command (float32, the action space's shape)."""
         if self._expert is None:
