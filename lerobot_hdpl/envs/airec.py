@@ -36,7 +36,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
-from lerobot_hdpl.envs.expert import KeyframeTrajectory, minimum_jerk
+from lerobot_hdpl.envs.expert import KeyframeTrajectory, minimum_jerk, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 ARM_JOINTS = 6
@@ -324,6 +324,7 @@ class AirecExpert(Expert):
                     [home_rotations[k], home_rotations[k], grasp, grasp, home_rotations[k]],
                 )
             )
+        self.phase_steps = plan_phase_steps(self.trajectories[0])  # shared by both arms from contact on
         self._q = [HOME_Q.copy(), HOME_Q.copy()]
         self._actions: list[np.ndarray] = []
 

@@ -99,6 +99,10 @@ class BoxCondition:
 class Expert(abc.ABC):
     """A scripted demonstrator for one episode; built at reset from privileged state."""
 
+    phase_steps: dict[str, float]
+    """The control step each phase of its plan begins at (`expert.PLAN_PHASES`: contact, lift,
+    hold, put_down, release, retract): where `lerobot-hdpl handover` gives a policy the robot."""
+
     @abc.abstractmethod
     def action(self, step: int) -> np.ndarray:
         """The command to send at control step `step` (0-based, the step about to be taken)."""

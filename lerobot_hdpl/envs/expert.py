@@ -43,6 +43,19 @@ class KeyframeTrajectory:
         return float(self.steps[-1])
 
 
+PLAN_PHASES = {"contact": 4, "lift": 5, "hold": 6, "put_down": 7, "release": 9, "retract": 10}
+"""Where each phase of the box lift begins, as an index into the twelve keyframes both robots'
+demonstrators plan per hand: home, start, via, pre-grasp, contact (squeezing), squeezed, lifted,
+held, down, settled, released, home."""
+
+
+def plan_phase_steps(trajectory: KeyframeTrajectory) -> dict[str, float]:
+    """The control step each of `PLAN_PHASES` begins at in a demonstrator's keyframe plan."""
+    if len(trajectory.steps) != 12:
+        raise ValueError(f"expected the box lift's 12 keyframes, got {len(trajectory.steps)}")
+    return {phase: float(trajectory.steps[k]) for phase, k in PLAN_PHASES.items()}
+
+
 COMMAND_NOISE_CORRELATION_STEPS = 10.0
 """Correlation time of `CommandNoise`, in control steps (1 s at the sims' 10 Hz)."""
 

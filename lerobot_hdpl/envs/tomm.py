@@ -16,7 +16,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
-from lerobot_hdpl.envs.expert import KeyframeTrajectory
+from lerobot_hdpl.envs.expert import KeyframeTrajectory, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
@@ -246,6 +246,7 @@ class TommExpert(Expert):
             values = [home, home, via, pre, squeeze, squeeze, lifted, lifted, down, down, released, home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
+        self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on
         rho = self.TREMOR_CORRELATION
         noise = rng.normal(0.0, self.TREMOR_STD_M * np.sqrt(1 - rho**2), (EPISODE_STEPS + 2, 6))
         for t in range(1, len(noise)):

@@ -1,0 +1,160 @@
+"""`lerobot-hdpl handover`: the scripted demonstrator drives up to a phase of its plan, then the policy.
+
+    lerobot-hdpl handover --policy CKPT --robot tomm|airec [--task box_22cm]
+        [--phases start contact lift mid_lift] [--trials 10] [--seed 1000] [--out DIR]
+
+Up to the handover the policy watches: it is given every observation and computes its command,
+as in closed loop, so its recurrent state has followed the demonstrator's episode, but the robot
+gets the demonstrator's command. From the handover step on, the policy drives. Handing over at
+`start` is plain closed loop, the episodes `lerobot-eval` runs with the same seeds. Later
+handovers tell which phase a policy cannot do itself: one that finishes the task when handed a
+lift under way (`mid_lift`) but not when handed the squeezed box (`lift`) continues a lift
+without starting one.
+
+Phases (`envs.expert.PLAN_PHASES`, the control steps of each episode's own plan): start, contact
+(both palms at the box, squeezing), lift (the squeeze done, the lift about to begin), mid_lift
+(halfway up), hold, put_down, release, retract.
+
+Writes handover.json (every episode), handover.md (outcomes per phase) and handover.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from lerobot_hdpl.envs.expert import PLAN_PHASES
+from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
+from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
+
+HANDOVER_PHASES = ("start", "contact", "lift", "mid_lift", "hold", "put_down", "release", "retract")
+DEFAULT_PHASES = ("start", "contact", "lift", "mid_lift")
+
+Driver = Callable[[dict], np.ndarray]
+"""Who drives after the handover: the env observation -> the command (the action space's shape).
+Called at every step, before the handover too, so that a policy's state follows the episode."""
+
+
+def handover_step(phase_steps: dict[str, float], phase: str) -> int:
+    """The first control step the policy drives when handed the robot at `phase` of this plan."""
+    if phase == "start":
+        return 0
+    if phase == "mid_lift":
+        return int(round(0.5 * (phase_steps["lift"] + phase_steps["hold"])))
+    if phase not in PLAN_PHASES:
+        raise ValueError(f"unknown handover phase {phase!r}; choose from {HANDOVER_PHASES}")
+    return int(round(phase_steps[phase]))
+
+
+def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict:
+    """One episode of `env` from `reset(seed)`: the demonstrator's commands before the handover
+    step of `phase`, `drive`'s from it on. Returns the episode's outcome and where it ended."""
+    obs, _ = env.reset(seed=seed)
+    sim = env.unwrapped
+    at = handover_step(sim.expert.phase_steps, phase)
+    step, done, info = 0, False, {}
+    while not done:
+        command = drive(obs)
+        if step < at:
+            command = sim.expert_action()
+        obs, _, terminated, truncated, info = env.step(command)
+        step += 1
+        done = terminated or truncated
+    return {"seed": seed, "phase": phase, "handover_step": at, "outcome": info["outcome"],
+            "both_grasped": bool(info["both_grasped"]), "lifted": bool(info["lifted"]),
+            "end_reason": info["end_reason"]}
+
+
+def policy_driver(policy, preprocessor, postprocessor) -> Driver:
+    """A checkpoint as a `Driver`, through LeRobot's observation conversion and its own processors."""
+    from lerobot.envs.utils import preprocess_observation
+
+    @torch.no_grad()
+    def drive(obs: dict) -> np.ndarray:
+        return postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))[0].numpy()
+
+    return drive
+
+
+def summarize(episodes: list[dict], robot: str) -> list[dict]:
+    """Per phase, in the order first met: trials, each outcome's count, both grasped, lifted, median handover step."""
+    rows = []
+    for phase in dict.fromkeys(e["phase"] for e in episodes):
+        mine = [e for e in episodes if e["phase"] == phase]
+        row = {"phase": phase, "trials": len(mine),
+               "handover_step_median": float(np.median([e["handover_step"] for e in mine]))}
+        row.update({name: sum(e["outcome"] == name for e in mine) for name in OUTCOMES[robot]})
+        row["both_grasped"] = sum(e["both_grasped"] for e in mine)
+        row["lifted"] = sum(e["lifted"] for e in mine)
+        rows.append(row)
+    return rows
+
+
+def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
+    names = OUTCOMES[robot]
+    lines = [f"Handover on {robot} / {task}, policy `{policy}`: the demonstrator drives until the phase, then the policy.", "",
+             "| handed over at | step (median) | " + " | ".join(names) + " | both grasped | lifted |",
+             "|---" * (len(names) + 5) + "|"]
+    for r in rows:
+        counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
+        lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} |")
+    return "\n".join(lines) + "\n"
+
+
+def chart(rows: list[dict], robot: str, task: str) -> np.ndarray:
+    from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, stacked_bars
+
+    names = OUTCOMES[robot]
+    fractions = [[[r[n] / r["trials"] for n in names]] for r in rows]
+    return stacked_bars([r["phase"] for r in rows], [("P", "policy drives from the phase on")], fractions,
+                        [(n, OUTCOME_COLOURS[n]) for n in names], f"{robot} / {task}: outcome by handover phase")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", type=Path, required=True, help="checkpoint (pretrained_model folder)")
+    parser.add_argument("--robot", choices=sorted(TEST_TASKS), required=True, help="which sim to run in")
+    parser.add_argument("--task", help="env task (default: the robot's first test condition, TOMM's untaught box)")
+    parser.add_argument("--phases", nargs="+", choices=HANDOVER_PHASES, default=list(DEFAULT_PHASES),
+                        help="where the policy takes over (start: plain closed loop)")
+    parser.add_argument("--trials", type=int, default=10, help="episodes per phase (seeds seed .. seed + trials - 1)")
+    parser.add_argument("--seed", type=int, default=1000, help="first episode seed (1000: the tables' trials)")
+    parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from lerobot_hdpl.experiments.plots import save_png
+
+    if args.trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {args.trials}")
+    task = args.task or TEST_TASKS[args.robot][0]
+    torch.set_num_threads(1)  # one episode at a time, as lerobot-eval's latency path
+    policy, pre, post = load_policy(args.policy)
+    drive = policy_driver(policy, pre, post)
+    env = gym.make(GYM_IDS[args.robot], task=task)
+    episodes = []
+    try:
+        with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
+            for phase in args.phases:
+                for seed in range(args.seed, args.seed + args.trials):
+                    policy.reset()
+                    episodes.append(handover_episode(env, drive, seed, phase))
+                    bar.update()
+    finally:
+        env.close()
+    rows = summarize(episodes, args.robot)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "handover.json").write_text(json.dumps(
+        {"policy": str(args.policy), "robot": args.robot, "task": task, "phases": rows, "episodes": episodes}, indent=1))
+    (args.out / "handover.md").write_text(markdown(rows, args.robot, task, str(args.policy)))
+    save_png(args.out / "handover.png", chart(rows, args.robot, task))
+    print(markdown(rows, args.robot, task, str(args.policy)))
+    print(f"[handover] {args.out / 'handover.md'}")
+    return 0

@@ -1,0 +1,98 @@
+"""`lerobot-hdpl handover`: the demonstrator's plan phases, and who drives before and after the handover."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lerobot_hdpl  # noqa: F401  (registers everything)
+from lerobot_hdpl.envs.airec import AirecBoxLiftEnv
+from lerobot_hdpl.envs.expert import PLAN_PHASES
+from lerobot_hdpl.experiments.closed_loop import GYM_IDS
+from lerobot_hdpl.experiments.handover import handover_episode, handover_step, markdown, summarize
+
+
+@pytest.mark.parametrize("make_env", [lambda: gym.make(GYM_IDS["tomm"], task="box_26cm"),
+                                      lambda: AirecBoxLiftEnv(task="white")])
+def test_both_demonstrators_plan_the_phases_in_order(make_env):
+    env = make_env()
+    env.reset(seed=4)
+    steps = env.unwrapped.expert.phase_steps
+    assert list(steps) == list(PLAN_PHASES)
+    assert all(a < b for a, b in zip(list(steps.values()), list(steps.values())[1:]))
+    assert 20 < steps["contact"] and steps["retract"] < env.unwrapped.robot.episode_steps
+    assert steps["lift"] < handover_step(steps, "mid_lift") < steps["hold"]
+    env.close()
+
+
+def test_an_unknown_phase_is_refused_by_name():
+    with pytest.raises(ValueError, match="'grasp'.*start"):
+        handover_step({"lift": 50.0}, "grasp")
+
+
+def frozen_demonstrator(env, phase):
+    """A driver that, from the handover on, repeats the demonstrator's last command before it."""
+    def drive(obs):
+        sim = env.unwrapped
+        return sim.expert.action(max(handover_step(sim.expert.phase_steps, phase) - 1, 0)).astype(np.float32)
+    return drive
+
+
+@pytest.mark.parametrize(("phase", "outcome", "grasped", "lifted", "reason"), [
+    ("start", "fail", False, False, "never grasped"),   # frozen at home: never reaches
+    ("lift", "fail", True, False, "not lifted"),        # frozen squeezing: the lift never starts
+    ("mid_lift", "fail", True, True, "not put back"),   # frozen halfway up: held in the air to the end
+    ("retract", "success", True, True, "put back"),     # the demonstrator did it all
+])
+def test_the_driver_takes_over_at_the_phase(phase, outcome, grasped, lifted, reason):
+    env = gym.make(GYM_IDS["tomm"], task="box_26cm")
+    result = handover_episode(env, frozen_demonstrator(env, phase), seed=1, phase=phase)
+    env.close()
+    assert (result["outcome"], result["both_grasped"], result["lifted"]) == (outcome, grasped, lifted), result
+    assert reason in result["end_reason"]
+    assert result["handover_step"] == 0 if phase == "start" else 20 < result["handover_step"] < 180
+
+
+def test_summary_counts_outcomes_per_phase_in_order():
+    episodes = [{"phase": "lift", "handover_step": 55, "outcome": "fail", "both_grasped": True, "lifted": False},
+                {"phase": "lift", "handover_step": 59, "outcome": "force_error", "both_grasped": True, "lifted": False},
+                {"phase": "start", "handover_step": 0, "outcome": "success", "both_grasped": True, "lifted": True}]
+    rows = summarize(episodes, "tomm")
+    assert [r["phase"] for r in rows] == ["lift", "start"]
+    assert rows[0] == {"phase": "lift", "trials": 2, "handover_step_median": 57.0, "success": 0,
+                      "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0}
+    table = markdown(rows, "tomm", "box_22cm", "ckpt")
+    assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 |" in table and "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 |" in table
+
+
+def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
+    """`lerobot-hdpl handover` on an untrained hierarchical_sarnn checkpoint made from a collect dataset."""
+    import json
+
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.datasets import LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+
+    from lerobot_hdpl import cli
+    from lerobot_hdpl.datasets import collect
+
+    root = tmp_path / "ds"
+    assert cli.main(["collect", "--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png",
+                     "--no-progress"]) == 0
+    meta = LeRobotDatasetMetadata(collect.default_repo_id("tomm"), root=root)
+    cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
+    ckpt = tmp_path / "policy"
+    for part in (make_policy(cfg, ds_meta=meta), *make_pre_post_processors(cfg, dataset_stats=meta.stats)):
+        part.save_pretrained(ckpt)
+    with pytest.raises(ValueError, match="--trials"):
+        cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--trials", "0"])
+    out = tmp_path / "handover"
+    assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "start", "retract",
+                     "--trials", "2", "--seed", "1000", "--out", str(out)]) == 0
+    result = json.loads((out / "handover.json").read_text())
+    assert result["task"] == "box_22cm"
+    assert [(e["phase"], e["seed"]) for e in result["episodes"]] == [
+        ("start", 1000), ("start", 1001), ("retract", 1000), ("retract", 1001)]
+    start, retract = result["phases"]
+    assert start["handover_step_median"] == 0 and retract["handover_step_median"] > 100
+    assert retract["lifted"] == 2  # the demonstrator lifted the box before the policy took over
+    assert "| retract |" in (out / "handover.md").read_text() and (out / "handover.png").stat().st_size > 1000
