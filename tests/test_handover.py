@@ -61,6 +61,8 @@ def test_summary_counts_outcomes_per_phase_in_order():
     assert rows[0] == {"phase": "lift", "trials": 2, "handover_step_median": 57.0, "success": 0,
                       "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0}
     table = markdown(rows, "tomm", "box_22cm", "ckpt")
+    header, rule = table.splitlines()[2:4]
+    assert header.count("|") == rule.count("|") == 8
     assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 |" in table and "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 |" in table
 
 

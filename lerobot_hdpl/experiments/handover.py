@@ -100,7 +100,7 @@ def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
     names = OUTCOMES[robot]
     lines = [f"Handover on {robot} / {task}, policy `{policy}`: the demonstrator drives until the phase, then the policy.", "",
              "| handed over at | step (median) | " + " | ".join(names) + " | both grasped | lifted |",
-             "|---" * (len(names) + 5) + "|"]
+             "|---" * (len(names) + 4) + "|"]
     for r in rows:
         counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
         lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} |")
