@@ -112,7 +112,7 @@ def chart(rows: list[dict], robot: str, task: str) -> np.ndarray:
 
     names = OUTCOMES[robot]
     fractions = [[[r[n] / r["trials"] for n in names]] for r in rows]
-    return stacked_bars([r["phase"] for r in rows], [("P", "policy drives from the phase on")], fractions,
+    return stacked_bars([r["phase"] for r in rows], [("P", "policy")], fractions,
                         [(n, OUTCOME_COLOURS[n]) for n in names], f"{robot} / {task}: outcome by handover phase")
 
 
