@@ -98,3 +98,23 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert start["handover_step_median"] == 0 and retract["handover_step_median"] > 100
     assert retract["lifted"] == 2  # the demonstrator lifted the box before the policy took over
     assert "| retract |" in (out / "handover.md").read_text() and (out / "handover.png").stat().st_size > 1000
+
+
+def test_a_demonstrator_without_phases_is_refused_by_name():
+    class Planless:
+        def action(self, step):
+            return np.zeros(6)
+
+    env = gym.make(GYM_IDS["tomm"], task="box_26cm")
+    env.unwrapped.reset(seed=0)
+    original_reset = env.unwrapped.reset
+
+    def reset_with_planless(**kwargs):
+        out = original_reset(**kwargs)
+        env.unwrapped.expert = Planless()
+        return out
+
+    env.unwrapped.reset = reset_with_planless
+    with pytest.raises(ValueError, match="Planless plans no phase_steps"):
+        handover_episode(env, lambda obs: np.zeros(6, np.float32), seed=0, phase="lift")
+    env.close()

@@ -366,9 +366,7 @@ class BoxLiftEnv(gym.Env):
 
     def expert_action(self) -> np.ndarray:
         """The scripted demonstrator's next command (float32, the action space's shape)."""
-        if self._expert is None:
-            raise RuntimeError("call reset() before expert_action()")
-        a = np.asarray(self._expert.action(self._step_count), dtype=np.float64)
+        a = np.asarray(self.expert.action(self._step_count), dtype=np.float64)
         return np.clip(a, self.robot.action_low, self.robot.action_high).astype(np.float32)
 
     @property

@@ -57,7 +57,10 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
     step of `phase`, `drive`'s from it on. Returns the episode's outcome and where it ended."""
     obs, _ = env.reset(seed=seed)
     sim = env.unwrapped
-    at = handover_step(sim.expert.phase_steps, phase)
+    phase_steps = getattr(sim.expert, "phase_steps", None)
+    if phase_steps is None and phase != "start":
+        raise ValueError(f"{type(sim.expert).__name__} plans no phase_steps: only the handover at 'start' works")
+    at = handover_step(phase_steps or {}, phase)
     step, done, info = 0, False, {}
     while not done:
         command = drive(obs)
