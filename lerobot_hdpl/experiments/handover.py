@@ -138,7 +138,9 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {args.trials}")
     task = args.task or TEST_TASKS[args.robot][0]
-    torch.set_num_threads(1)  # one episode at a time, as lerobot-eval's latency path
+    # Batch-1 steps of these small models run fastest on one thread; one thread also keeps the
+    # runs' floating point the same from machine to machine of the same CPU kind.
+    torch.set_num_threads(1)
     policy, pre, post = load_policy(args.policy)
     drive = policy_driver(policy, pre, post)
     env = gym.make(GYM_IDS[args.robot], task=task)
@@ -156,8 +158,9 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "phases": rows, "episodes": episodes}, indent=1))
-    (args.out / "handover.md").write_text(markdown(rows, args.robot, task, str(args.policy)))
+    table = markdown(rows, args.robot, task, str(args.policy))
+    (args.out / "handover.md").write_text(table)
     save_png(args.out / "handover.png", chart(rows, args.robot, task))
-    print(markdown(rows, args.robot, task, str(args.policy)))
+    print(table)
     print(f"[handover] {args.out / 'handover.md'}")
     return 0
