@@ -75,6 +75,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")
+    parser.add_argument("--ease-grip", action="store_true",
+                        help="record the demonstrations with the demonstrator relaxing its squeeze on the set-down box "
+                             "before letting go (`lerobot-hdpl collect --ease-grip`); a folder recorded without it is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -132,14 +135,15 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
-              command_noise: float = 0.0) -> list[ConditionResult]:
+              command_noise: float = 0.0, ease_grip: bool = False) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
     that their evaluations and learning curves run with (`--policy.<field>=<value>` of lerobot-eval),
     into a folder of their own (`<settings>/`: evaluations, tables, comparison, curve), beside the
     default evaluations of the same checkpoints. `command_noise` > 0 records the demonstrations
-    with DART noise (`lerobot-hdpl collect --command-noise`).
+    with DART noise (`lerobot-hdpl collect --command-noise`); `ease_grip` records them with the
+    demonstrator relaxing its squeeze before it lets go (`lerobot-hdpl collect --ease-grip`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -160,7 +164,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                       f"recording {n_episodes} demonstrations into {dataset_root}"), flush=True)
     run_logged([console_script("lerobot-hdpl"), "collect", "--robot", robot, "--root", str(dataset_root),
                 "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes),
-                *(["--command-noise", str(command_noise)] if command_noise else [])],
+                *(["--command-noise", str(command_noise)] if command_noise else []),
+                *(["--ease-grip"] if ease_grip else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -243,7 +248,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                                              "command_noise": command_noise,
+                                              "command_noise": command_noise, "ease_grip": ease_grip,
                                               "policies": run_policies, "timings_s": previous | timings}, indent=2))
     print(markdown_table(results))
     print(comparison_md.read_text())
@@ -305,7 +310,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
-                  sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise)
+                  sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
+                  ease_grip=args.ease_grip)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

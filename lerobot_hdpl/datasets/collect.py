@@ -54,7 +54,7 @@ FPS = 10
 RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
-RECORD_DEFAULTS = {"command_noise": 0.0}
+RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -116,6 +116,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default 0: the paper's plain demonstrations). Measured: AIREC's demonstrator still succeeds 12/12 "
                              "at 0.02 rad, 7/12 at 0.04; TOMM's is ~10x less tolerant, 8/12 at 0.01 m (failures are "
                              "retried with other seeds, and after --max-retries kept with a warning)")
+    parser.add_argument("--ease-grip", action="store_true",
+                        help="the demonstrator relaxes its squeeze on the set-down box before letting go, so that a "
+                             "firm still squeeze at table height comes before the lift only (default: it lets go "
+                             "from the full squeeze, as before; see docs/investigations.md)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -269,7 +273,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     sidecar = root / "meta" / PROTOCOL_FILE
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
-                "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise}
+                "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
+                "ease_grip": args.ease_grip}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -383,7 +388,8 @@ def collect(args) -> int:
 
     robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
-    robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False))
+    robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
+                                                  ease_grip=args.ease_grip))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

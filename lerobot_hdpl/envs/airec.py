@@ -36,7 +36,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
-from lerobot_hdpl.envs.expert import KeyframeTrajectory, minimum_jerk, plan_phase_steps
+from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M, KeyframeTrajectory, minimum_jerk, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 ARM_JOINTS = 6
@@ -255,7 +255,8 @@ class AirecExpert(Expert):
     IK_ITERATIONS_FIRST = 30
     IK_ITERATIONS = 6
 
-    def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator):
+    def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
+                 ease_grip: bool = False):
         self.robot = robot
 
         def u(bounds):
@@ -310,7 +311,8 @@ class AirecExpert(Expert):
                 (t_lifted, palm_at(-squeeze, lift)),
                 (t_hold, palm_at(-squeeze, lift)),
                 (t_put, palm_at(-squeeze, self.PUT_DOWN_ABOVE_M)),
-                (t_rest, palm_at(-squeeze, self.PUT_DOWN_ABOVE_M)),
+                # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
+                (t_rest, palm_at(-EASED_GRIP_DEPTH_M if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_at(standoff, self.PUT_DOWN_ABOVE_M + 0.01)),
                 (t_home, home_positions[k]),
             ]
@@ -426,7 +428,7 @@ class AirecRobot(SimRobot):
         return data.sensordata[self._taxel_adr].reshape(2, -1).sum(axis=1)
 
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
-        return AirecExpert(self, env.condition, env.box_start_pos, rng)
+        return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip)
 
 
 class AirecBoxLiftEnv(BoxLiftEnv):

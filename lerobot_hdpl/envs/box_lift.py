@@ -67,6 +67,7 @@ class BoxLiftEnv(gym.Env):
         episode_steps: int | None = None,
         position_jitter_m: float = DEFAULT_POSITION_JITTER_M,
         outcome_log: str | None = None,
+        ease_grip: bool = False,
         **box_overrides,
     ):
         super().__init__()
@@ -82,6 +83,10 @@ class BoxLiftEnv(gym.Env):
         # JSONL file that gets one line per finished episode (seed, condition, outcome): LeRobot's
         # eval loop keeps only `is_success`, the reproduction needs the paper's outcome classes.
         self.outcome_log = Path(outcome_log) if outcome_log else None
+        # The demonstrator relaxes its squeeze while the set-down box settles, before it lets go.
+        # Without it a firm, still squeeze at table height comes before both the lift and the
+        # release, and nothing a policy senses tells the two apart (docs/investigations.md).
+        self.ease_grip = bool(ease_grip)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -49,6 +49,11 @@ demonstrators plan per hand: home, start, via, pre-grasp, contact (squeezing), s
 held, down, settled, released, home."""
 
 
+EASED_GRIP_DEPTH_M = 0.003
+"""With an env's `ease_grip`, how far inside the box face the hands relax to while the set-down box
+settles, before they let go: about 1.5 N on TOMM's palm pad, against 7-12 N while it is held."""
+
+
 def plan_phase_steps(trajectory: KeyframeTrajectory) -> dict[str, float]:
     """The control step each of `PLAN_PHASES` begins at in a demonstrator's keyframe plan."""
     if len(trajectory.steps) != 12:

@@ -25,6 +25,8 @@ class SimRobotConfig(RobotConfig):
         feature_suffix: appended to every motor/sensor feature name. Leave empty for recording
             (the dataset names of docs/architecture.md); `.pos` for `lerobot-rollout`, which in
             LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
+        ease_grip: the scripted demonstrator (`bimanual_scripted`) relaxes its squeeze on the
+            set-down box before letting go (the env's `ease_grip`; `lerobot-hdpl collect --ease-grip`).
     """
 
     task: str = "taught"
@@ -33,6 +35,7 @@ class SimRobotConfig(RobotConfig):
     condition_index: int | None = None
     repetition: int | None = None
     feature_suffix: str = ""
+    ease_grip: bool = False
 
 
 @dataclass
