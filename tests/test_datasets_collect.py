@@ -342,6 +342,17 @@ def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, c
     assert "command_noise: folder has 0.0, this command asks for 0.01" in capsys.readouterr().err
 
 
+def test_ease_grip_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys):
+    root = tmp_path / "eased"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
+    assert collect.run(_args(*common, "--episodes", "1", "--ease-grip")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["ease_grip"] is True and record["episodes"][0]["outcome"] == "success"
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "ease_grip: folder has True, this command asks for False" in capsys.readouterr().err
+    assert json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"] == record["episodes"]
+
+
 @pytest.mark.parametrize("bad", ["-0.01", "nan", "inf"])
 def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp_path, bad, capsys):
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2

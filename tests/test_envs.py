@@ -338,3 +338,32 @@ def test_expert_is_made_at_reset_and_refuses_what_cannot_act():
         e.expert = {"action": None}
     assert e.expert.action(0).shape == (6,)
     e.close()
+
+
+@pytest.mark.parametrize("robot", ["tomm", "airec"])
+def test_ease_grip_relaxes_the_squeeze_on_the_set_down_box_only(robot):
+    """With `ease_grip` the demonstrator's plan is the same up to the put-down (same draws), the box
+    is lifted and set down as before, and the touch falls well below the holding squeeze before the
+    hands let go; without it the hands let go from the full squeeze."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    episodes, touch = {}, {}
+    for ease in (False, True):
+        env = ENVS[robot](task="taught", ease_grip=ease, render_mode=None)
+        ep = run_expert_episode(env, seed=2)
+        base = env.unwrapped
+        assert base.ease_grip is ease and ep.outcome == "success"
+        force = [i for i, n in enumerate(base.robot.state_names) if "force" in n]
+        states = np.asarray(ep.states)
+        phases = base.expert.phase_steps
+        # states[k] is the observation after k commands; the last one before the hands open
+        touch[ease] = (states[int(phases["hold"]), force].sum(), states[int(phases["release"]), force].sum())
+        episodes[ease] = (ep, int(phases["put_down"]))
+        env.close()
+    (plain, put_down), (eased, _) = episodes[False], episodes[True]
+    np.testing.assert_array_equal(np.asarray(plain.actions)[:put_down], np.asarray(eased.actions)[:put_down])
+    held_firm, letting_go_firm = touch[False]
+    held_eased, letting_go_eased = touch[True]
+    assert held_eased == pytest.approx(held_firm, rel=0.05)
+    assert letting_go_firm > 0.6 * held_firm  # the plain demonstrator lets go from the full squeeze
+    assert letting_go_eased < 0.35 * held_eased, (letting_go_eased, held_eased)

@@ -91,7 +91,7 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "start", "retract",
                      "--trials", "2", "--seed", "1000", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
-    assert result["task"] == "box_22cm"
+    assert result["task"] == "box_22cm" and result["ease_grip"] is False
     assert [(e["phase"], e["seed"]) for e in result["episodes"]] == [
         ("start", 1000), ("start", 1001), ("retract", 1000), ("retract", 1001)]
     start, retract = result["phases"]

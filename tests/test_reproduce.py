@@ -463,7 +463,7 @@ def test_demo_trains_the_hierarchical_policy_with_the_demo_budget_and_its_overri
 
 
 
-def test_command_noise_reaches_the_recording_of_the_demonstrations(tmp_path, monkeypatch):
+def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(tmp_path, monkeypatch):
     import argparse
 
     from lerobot_hdpl import reproduce
@@ -480,8 +480,10 @@ def test_command_noise_reaches_the_recording_of_the_demonstrations(tmp_path, mon
     monkeypatch.setattr(reproduce, "run_logged", fake_run_logged)
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
-    for extra in ([], ["--command-noise", "0.03"]):
+    for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"]):
         with pytest.raises(Recorded):
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
     assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
+    assert "--ease-grip" not in commands[0] + commands[1]
     assert commands[1][commands[1].index("--command-noise") + 1] == "0.03"
+    assert "--ease-grip" in commands[2] and "--command-noise" not in commands[2]

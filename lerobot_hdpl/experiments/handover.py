@@ -127,6 +127,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="where the policy takes over (start: plain closed loop)")
     parser.add_argument("--trials", type=int, default=10, help="episodes per phase (seeds seed .. seed + trials - 1)")
     parser.add_argument("--seed", type=int, default=1000, help="first episode seed (1000: the tables' trials)")
+    parser.add_argument("--ease-grip", action="store_true",
+                        help="the demonstrator relaxes its squeeze before letting go, as it did for a policy trained "
+                             "on `collect --ease-grip` demonstrations (give it for such a policy)")
     parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
 
 
@@ -143,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     torch.set_num_threads(1)
     policy, pre, post = load_policy(args.policy)
     drive = policy_driver(policy, pre, post)
-    env = gym.make(GYM_IDS[args.robot], task=task)
+    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=args.ease_grip)
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -157,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
     rows = summarize(episodes, args.robot)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
-        {"policy": str(args.policy), "robot": args.robot, "task": task, "phases": rows, "episodes": episodes}, indent=1))
+        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": args.ease_grip, "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)
     save_png(args.out / "handover.png", chart(rows, args.robot, task))
