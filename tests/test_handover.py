@@ -52,18 +52,36 @@ def test_the_driver_takes_over_at_the_phase(phase, outcome, grasped, lifted, rea
     assert result["handover_step"] == 0 if phase == "start" else 20 < result["handover_step"] < 180
 
 
+@pytest.mark.parametrize(("phase", "rises", "opens"), [("lift", True, False), ("release", False, True)])
+def test_first_moves_tell_a_lift_from_a_release(phase, rises, opens):
+    """With the demonstrator itself driving after the handover, its first moves are its plan's:
+    handed the squeezed box it rises without opening; at the release it opens without rising."""
+    env = gym.make(GYM_IDS["tomm"], task="box_26cm", render_mode=None)
+    result = handover_episode(env, lambda obs: env.unwrapped.expert_action(), seed=1, phase=phase)
+    env.close()
+    assert result["outcome"] == "success"
+    assert (result["rose_m"] > 0.03) is rises and abs(result["rose_m"]) < 0.15, result
+    assert (result["opened_m"] > 0.03) is opens and result["opened_m"] > -0.01, result
+
+
 def test_summary_counts_outcomes_per_phase_in_order():
-    episodes = [{"phase": "lift", "handover_step": 55, "outcome": "fail", "both_grasped": True, "lifted": False},
-                {"phase": "lift", "handover_step": 59, "outcome": "force_error", "both_grasped": True, "lifted": False},
-                {"phase": "start", "handover_step": 0, "outcome": "success", "both_grasped": True, "lifted": True}]
+    episodes = [{"phase": "lift", "handover_step": 55, "outcome": "fail", "both_grasped": True, "lifted": False,
+                 "rose_m": 0.001, "opened_m": 0.08},
+                {"phase": "lift", "handover_step": 59, "outcome": "force_error", "both_grasped": True, "lifted": False,
+                 "rose_m": 0.003, "opened_m": 0.06},
+                {"phase": "start", "handover_step": 0, "outcome": "success", "both_grasped": True, "lifted": True,
+                 "rose_m": None, "opened_m": None}]
     rows = summarize(episodes, "tomm")
     assert [r["phase"] for r in rows] == ["lift", "start"]
     assert rows[0] == {"phase": "lift", "trials": 2, "handover_step_median": 57.0, "success": 0,
-                      "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0}
+                      "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0,
+                      "rose_m_median": pytest.approx(0.002), "opened_m_median": pytest.approx(0.07)}
+    assert rows[1]["rose_m_median"] is None and rows[1]["opened_m_median"] is None
     table = markdown(rows, "tomm", "box_22cm", "ckpt")
     header, rule = table.splitlines()[2:4]
-    assert header.count("|") == rule.count("|") == 8
-    assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 |" in table and "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 |" in table
+    assert header.count("|") == rule.count("|") == 10
+    assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 | 0.2 | 7.0 |" in table
+    assert "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 | - | - |" in table
 
 
 def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):

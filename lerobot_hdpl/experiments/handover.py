@@ -15,6 +15,10 @@ Phases (`envs.expert.PLAN_PHASES`, the control steps of each episode's own plan)
 (both palms at the box, squeezing), lift (the squeeze done, the lift about to begin), mid_lift
 (halfway up), hold, put_down, release, retract.
 
+Each episode also records what the hands did first: how far they rose and how far they opened
+away from the box faces over the `FIRST_MOVES_STEPS` steps after the handover (handed the squeezed
+box, the demonstrator rises and does not open; at the release it opens).
+
 Writes handover.json (every episode), handover.md (outcomes per phase) and handover.png.
 """
 
@@ -35,6 +39,8 @@ from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
 
 HANDOVER_PHASES = ("start", "contact", "lift", "mid_lift", "hold", "put_down", "release", "retract")
 DEFAULT_PHASES = ("start", "contact", "lift", "mid_lift")
+FIRST_MOVES_STEPS = 10
+"""Over how many control steps after the handover the hands' first moves are measured (1 s)."""
 
 Driver = Callable[[dict], np.ndarray]
 """Who drives after the handover: the env observation -> the command (the action space's shape).
@@ -62,16 +68,22 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
         raise ValueError(f"{type(sim.expert).__name__} plans no phase_steps: only the handover at 'start' works")
     at = handover_step(phase_steps or {}, phase)
     step, done, info = 0, False, {}
+    first_moves = {"rose_m": None, "opened_m": None}
     while not done:
+        if step == at:
+            heights, gaps = sim.heights[:2].copy(), sim.face_gaps_m.copy()
         command = drive(obs)
         if step < at:
             command = sim.expert_action()
         obs, _, terminated, truncated, info = env.step(command)
         step += 1
         done = terminated or truncated
+        if step == at + FIRST_MOVES_STEPS and not done:  # both hands' mean, privileged (figures-style)
+            first_moves = {"rose_m": float(np.mean(sim.heights[:2] - heights)),
+                           "opened_m": float(np.mean(sim.face_gaps_m - gaps))}
     return {"seed": seed, "phase": phase, "handover_step": at, "outcome": info["outcome"],
             "both_grasped": bool(info["both_grasped"]), "lifted": bool(info["lifted"]),
-            "end_reason": info["end_reason"]}
+            "end_reason": info["end_reason"], **first_moves}
 
 
 def policy_driver(policy, preprocessor, postprocessor) -> Driver:
@@ -86,7 +98,8 @@ def policy_driver(policy, preprocessor, postprocessor) -> Driver:
 
 
 def summarize(episodes: list[dict], robot: str) -> list[dict]:
-    """Per phase, in the order first met: trials, each outcome's count, both grasped, lifted, median handover step."""
+    """Per phase, in the order first met: trials, each outcome's count, both grasped, lifted, median
+    handover step, and the median of the hands' first moves (None where no episode ran that long)."""
     rows = []
     for phase in dict.fromkeys(e["phase"] for e in episodes):
         mine = [e for e in episodes if e["phase"] == phase]
@@ -95,6 +108,9 @@ def summarize(episodes: list[dict], robot: str) -> list[dict]:
         row.update({name: sum(e["outcome"] == name for e in mine) for name in OUTCOMES[robot]})
         row["both_grasped"] = sum(e["both_grasped"] for e in mine)
         row["lifted"] = sum(e["lifted"] for e in mine)
+        for key in ("rose_m", "opened_m"):
+            measured = [e[key] for e in mine if e.get(key) is not None]
+            row[f"{key}_median"] = float(np.median(measured)) if measured else None
         rows.append(row)
     return rows
 
@@ -102,11 +118,17 @@ def summarize(episodes: list[dict], robot: str) -> list[dict]:
 def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
     names = OUTCOMES[robot]
     lines = [f"Handover on {robot} / {task}, policy `{policy}`: the demonstrator drives until the phase, then the policy.", "",
-             "| handed over at | step (median) | " + " | ".join(names) + " | both grasped | lifted |",
-             "|---" * (len(names) + 4) + "|"]
+             "| handed over at | step (median) | " + " | ".join(names) + " | both grasped | lifted | "
+             f"first {FIRST_MOVES_STEPS} steps: hands rose (cm) | hands opened (cm) |",
+             "|---" * (len(names) + 6) + "|"]
+
+    def cm(value):
+        return "-" if value is None else f"{100 * value:.1f}"
+
     for r in rows:
         counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
-        lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} |")
+        lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} "
+                     f"| {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
     return "\n".join(lines) + "\n"
 
 
