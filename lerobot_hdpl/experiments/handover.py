@@ -182,7 +182,8 @@ def run(args: argparse.Namespace) -> int:
     rows = summarize(episodes, args.robot)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
-        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": args.ease_grip, "phases": rows, "episodes": episodes}, indent=1))
+        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": args.ease_grip,
+         "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)
     save_png(args.out / "handover.png", chart(rows, args.robot, task))
