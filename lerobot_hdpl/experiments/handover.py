@@ -1,7 +1,7 @@
 """`lerobot-hdpl handover`: the scripted demonstrator drives up to a phase of its plan, then the policy.
 
     lerobot-hdpl handover --policy CKPT --robot tomm|airec [--task box_22cm]
-        [--phases start contact lift mid_lift] [--trials 10] [--seed 1000] [--out DIR]
+        [--phases start contact lift mid_lift] [--trials 10] [--seed 1000] [--ease-grip] [--out DIR]
 
 Up to the handover the policy watches: it is given every observation and computes its command,
 as in closed loop, so its recurrent state has followed the demonstrator's episode, but the robot
