@@ -126,7 +126,7 @@ def _tomm_grasp(planned_width_m: float | None = None) -> dict:
 
     def planned_for_another_width(env):
         planned = SimpleNamespace(condition=dataclasses.replace(env.condition, width_m=planned_width_m),
-                                  box_start_pos=env.box_start_pos, robot=env.robot)
+                                  box_start_pos=env.box_start_pos, robot=env.robot, ease_grip=env.ease_grip)
         return TommExpert(planned, np.random.default_rng(3))
 
     env = TommBoxLiftEnv(task="box_22cm", render_mode=None)
