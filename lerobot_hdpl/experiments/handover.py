@@ -41,6 +41,8 @@ HANDOVER_PHASES = ("start", "contact", "lift", "mid_lift", "hold", "put_down", "
 DEFAULT_PHASES = ("start", "contact", "lift", "mid_lift")
 FIRST_MOVES_STEPS = 10
 """Over how many control steps after the handover the hands' first moves are measured (1 s)."""
+FIRST_MOVES = ("rose_m", "opened_m")
+"""The first moves each episode records: the two hands' mean rise and mean opening from the box faces."""
 
 Driver = Callable[[dict], np.ndarray]
 """Who drives after the handover: the env observation -> the command (the action space's shape).
@@ -68,7 +70,7 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
         raise ValueError(f"{type(sim.expert).__name__} plans no phase_steps: only the handover at 'start' works")
     at = handover_step(phase_steps or {}, phase)
     step, done, info = 0, False, {}
-    first_moves = {"rose_m": None, "opened_m": None}
+    first_moves = dict.fromkeys(FIRST_MOVES)  # None: the episode ended before they were measured
     while not done:
         if step == at:
             heights, gaps = sim.heights[:2].copy(), sim.face_gaps_m.copy()
@@ -78,9 +80,9 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
         obs, _, terminated, truncated, info = env.step(command)
         step += 1
         done = terminated or truncated
-        if step == at + FIRST_MOVES_STEPS and not done:  # both hands' mean, privileged (figures-style)
-            first_moves = {"rose_m": float(np.mean(sim.heights[:2] - heights)),
-                           "opened_m": float(np.mean(sim.face_gaps_m - gaps))}
+        if step == at + FIRST_MOVES_STEPS and not done:  # privileged sim state, as the figures read it
+            first_moves = dict(zip(FIRST_MOVES, (float(np.mean(sim.heights[:2] - heights)),
+                                                 float(np.mean(sim.face_gaps_m - gaps))), strict=True))
     return {"seed": seed, "phase": phase, "handover_step": at, "outcome": info["outcome"],
             "both_grasped": bool(info["both_grasped"]), "lifted": bool(info["lifted"]),
             "end_reason": info["end_reason"], **first_moves}
@@ -108,7 +110,7 @@ def summarize(episodes: list[dict], robot: str) -> list[dict]:
         row.update({name: sum(e["outcome"] == name for e in mine) for name in OUTCOMES[robot]})
         row["both_grasped"] = sum(e["both_grasped"] for e in mine)
         row["lifted"] = sum(e["lifted"] for e in mine)
-        for key in ("rose_m", "opened_m"):
+        for key in FIRST_MOVES:
             measured = [e[key] for e in mine if e.get(key) is not None]
             row[f"{key}_median"] = float(np.median(measured)) if measured else None
         rows.append(row)
