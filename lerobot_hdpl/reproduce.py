@@ -42,6 +42,7 @@ from lerobot_hdpl.experiments.pipeline import (
     evaluate,
     evaluation_finished,
     flag_values,
+    interrupted_at_step,
     made_from,
     run_logged,
     train,
@@ -151,6 +152,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     previous_run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
     previous = previous_run.get("timings_s", {})
 
+    # Per policy, the step its recorded training time counts from, where that is not 0.
+    previous_from_step: dict[str, int] = previous_run.get("train_timed_from_step", {})
+    timed_from_step: dict[str, int] = {}
+
     def timed(key: str, done_before: bool, start: float) -> None:
         timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
 
@@ -180,6 +185,13 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         # A finished run asked for more steps continues: its time is what it took before plus now.
         continued = not done_before and (out / "train" / policy / DONE_MARKER).exists()
         earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
+        # An interrupted run resumes from its last save, and the time before that save died with the
+        # process that spent it: the recorded time then covers the steps from that save on.
+        if done_before or continued:
+            if policy in previous_from_step:
+                timed_from_step[policy] = previous_from_step[policy]
+        elif (step := interrupted_at_step(out / "train" / policy)) is not None:
+            timed_from_step[policy] = step
         if policy in BASELINE_POLICIES:
             batch_size, extra_args = budget.baseline_batch_size, baseline_train_arguments(policy, budget)
             recipe = {"batch_size": batch_size}
@@ -240,7 +252,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
     profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
                                        out / "eval" / policy / "profile.json") for policy in policies}
-    rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies})
+    rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies}, timed_from_step)
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
     figures_s = draw_figures(out, robot, checkpoints, seed, budget, quiet) if "hierarchical_sarnn" in checkpoints else None
     if figures_s is not None:
@@ -249,7 +261,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
                                               "command_noise": command_noise, "ease_grip": ease_grip,
-                                              "policies": run_policies, "timings_s": previous | timings}, indent=2))
+                                              "policies": run_policies, "timings_s": previous | timings,
+                                              "train_timed_from_step": {
+                                                  p: s for p, s in previous_from_step.items() if p not in policies}
+                                              | timed_from_step}, indent=2))
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")

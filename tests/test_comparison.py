@@ -45,6 +45,10 @@ def test_rows_join_each_policys_profile_training_time_and_outcomes_per_condition
     assert lines[2] == ("| hierarchical_sarnn | 0.08M | 43 min | 1.50 / 40.00 / 3.25 | 1 / 1 / 1 of 3, 0 lifted | n/a "
                         "| 2 / 0 / 1 of 3, 2 lifted | n/a | 3/6 |")
     assert lines[3].startswith("| act | 51.58M | n/a |") and lines[3].endswith("| 0/3 |")
+    # A run resumed after an interruption says which steps its time covers.
+    resumed = comparison_rows(results, profiles, {"hierarchical_sarnn": 1791.6}, {"hierarchical_sarnn": 1500})
+    assert comparison_markdown("airec", resumed, TEST_TASKS["airec"]).splitlines()[2].startswith(
+        "| hierarchical_sarnn | 0.08M | 30 min (from step 1500) |")
 
     md_path, json_path, png_path = write_comparison("airec", rows, TEST_TASKS["airec"], tmp_path)
     assert md_path.read_text() == table

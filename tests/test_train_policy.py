@@ -14,6 +14,7 @@ import pytest
 import torch
 
 import lerobot_hdpl  # noqa: F401  (registers the policy and env types in this process)
+from lerobot_hdpl.experiments.pipeline import DONE_MARKER, interrupted_at_step
 
 pytestmark = pytest.mark.slow
 
@@ -168,6 +169,8 @@ def test_lerobot_train_resume_continues_the_run(dataset_root, tmp_path):
             f"--output_dir={out}",
         ]
     )
+    # A run without reproduce's done marker is one that a rerun resumes, from its last save.
+    assert interrupted_at_step(out) == 2
     config_path = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     log = _run(
         [
@@ -183,6 +186,9 @@ def test_lerobot_train_resume_continues_the_run(dataset_root, tmp_path):
 
     weights = load_file(out / "checkpoints" / "000004" / "pretrained_model" / "model.safetensors")
     assert int(weights["train_steps"]) == 4  # the point-loss ramp continued across the resume
+    assert interrupted_at_step(out) == 4
+    (out / DONE_MARKER).write_text("{}")
+    assert interrupted_at_step(out) is None
 
 
 def test_accelerate_launch_two_cpu_processes(dataset_root, tmp_path):

@@ -89,13 +89,16 @@ def cached_profile(checkpoint: Path, policy_name: str, robot: str, task: str, se
 
 
 def comparison_rows(results: list[ConditionResult], profiles: dict[str, PolicyProfile],
-                    train_s: dict[str, float | None]) -> list[dict]:
-    """One row per policy (in the order of `profiles`): its profile, training time and per-condition outcomes."""
+                    train_s: dict[str, float | None], train_from_step: dict[str, int] | None = None) -> list[dict]:
+    """One row per policy (in the order of `profiles`): its profile, training time and per-condition outcomes.
+
+    `train_from_step`: for a run resumed after an interruption, the save its training time counts from."""
     rows = []
     for name, profile in profiles.items():
         mine = [r for r in results if r.policy == name]
         rows.append(asdict(profile) | {
             "train_s": train_s.get(name),
+            "train_from_step": (train_from_step or {}).get(name),
             "conditions": {r.task: r.counts() | {"trials": r.trials, "both_reached": sum(r.both_reached),
                                                  "lifted": sum(r.lifted)} for r in mine},
             "success_total": sum(r.counts()["success"] for r in mine),
@@ -114,6 +117,8 @@ def comparison_markdown(robot: str, rows: list[dict], tasks: tuple[str, ...]) ->
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in rows:
         train = "n/a" if row["train_s"] is None else f"{row['train_s'] / 60:.0f} min"
+        if row["train_s"] is not None and row.get("train_from_step"):
+            train += f" (from step {row['train_from_step']})"
         cells = [row["policy"], f"{row['parameters'] / 1e6:.2f}M", train,
                  f"{row['latency_p50_ms']:.2f} / {row['latency_p99_ms']:.2f} / {row['latency_mean_ms']:.2f}"]
         for task in tasks:

@@ -175,6 +175,15 @@ def training_finished(output_dir: Path, steps: int) -> bool:
     return json.loads(marker.read_text()).get("steps", steps) >= steps
 
 
+def interrupted_at_step(output_dir: Path) -> int | None:
+    """The step of the last save of a lerobot-train run in `output_dir` that never finished (no done
+    marker), which a rerun resumes from; None for a finished run or one without a save."""
+    last = output_dir / "checkpoints" / "last"
+    if (output_dir / DONE_MARKER).exists() or not (last / "pretrained_model").exists():
+        return None
+    return int(last.resolve().name)
+
+
 def checkpoint_id(checkpoint: Path) -> str:
     """Which save a `.../last/pretrained_model` path is now: results made from another are stale."""
     return str(checkpoint.resolve())
