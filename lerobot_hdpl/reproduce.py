@@ -152,9 +152,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     previous_run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
     previous = previous_run.get("timings_s", {})
 
-    # Per policy, the step its recorded training time counts from, where that is not 0.
-    previous_from_step: dict[str, int] = previous_run.get("train_timed_from_step", {})
-    timed_from_step: dict[str, int] = {}
+    # Per policy, the step its recorded training time counts from, where that is not 0; a reused or
+    # continued run keeps what was recorded for it, as its time does.
+    timed_from_step: dict[str, int] = dict(previous_run.get("train_timed_from_step", {}))
 
     def timed(key: str, done_before: bool, start: float) -> None:
         timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
@@ -187,11 +187,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
         # An interrupted run resumes from its last save, and the time before that save died with the
         # process that spent it: the recorded time then covers the steps from that save on.
-        if done_before or continued:
-            if policy in previous_from_step:
-                timed_from_step[policy] = previous_from_step[policy]
-        elif (step := interrupted_at_step(out / "train" / policy)) is not None:
-            timed_from_step[policy] = step
+        if not (done_before or continued):
+            timed_from_step.pop(policy, None)
+            if (step := interrupted_at_step(out / "train" / policy)) is not None:
+                timed_from_step[policy] = step
         if policy in BASELINE_POLICIES:
             batch_size, extra_args = budget.baseline_batch_size, baseline_train_arguments(policy, budget)
             recipe = {"batch_size": batch_size}
@@ -262,9 +261,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
                                               "command_noise": command_noise, "ease_grip": ease_grip,
                                               "policies": run_policies, "timings_s": previous | timings,
-                                              "train_timed_from_step": {
-                                                  p: s for p, s in previous_from_step.items() if p not in policies}
-                                              | timed_from_step}, indent=2))
+                                              "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
