@@ -1,5 +1,7 @@
 """`lerobot-hdpl handover`: the demonstrator's plan phases, and who drives before and after the handover."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -110,12 +112,69 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
                      "--trials", "2", "--seed", "1000", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
     assert result["task"] == "box_22cm" and result["ease_grip"] is False
+    assert result["ease_grip_why"] == "no collect record of the policy's training dataset tells otherwise"
     assert [(e["phase"], e["seed"]) for e in result["episodes"]] == [
         ("start", 1000), ("start", 1001), ("retract", 1000), ("retract", 1001)]
     start, retract = result["phases"]
     assert start["handover_step_median"] == 0 and retract["handover_step_median"] > 100
     assert retract["lifted"] == 2  # the demonstrator lifted the box before the policy took over
     assert "| retract |" in (out / "handover.md").read_text() and (out / "handover.png").stat().st_size > 1000
+
+    # trained (say) on that firm dataset, and asked for the eased demonstrator all the same
+    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": str(root)}}))
+    assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "retract", "--trials", "1",
+                     "--ease-grip", "--out", str(out)]) == 0
+    result = json.loads((out / "handover.json").read_text())
+    assert result["ease_grip"] is True
+    assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
+
+
+def _checkpoint_trained_on(tmp_path, root, **dataset):
+    import json
+
+    ckpt = tmp_path / "ckpt"
+    ckpt.mkdir(exist_ok=True)
+    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": root,
+                                                                    **dataset}}))
+    return ckpt
+
+
+def _collect_record(root, **fields):
+    import json
+
+    from lerobot_hdpl.datasets.collect import PROTOCOL_FILE
+
+    (root / "meta").mkdir(parents=True)
+    (root / "meta" / PROTOCOL_FILE).write_text(json.dumps({"robot": "tomm", **fields}))
+
+
+def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp_path, monkeypatch):
+    from lerobot_hdpl.experiments.handover import demonstrator_ease_grip, trained_on_eased_grip
+
+    _collect_record(tmp_path / "eased", ease_grip=True)
+    _collect_record(tmp_path / "old")  # recorded before collect had --ease-grip: firm
+    (tmp_path / "recorded" / "meta").mkdir(parents=True)  # lerobot-record's: no collect record
+    monkeypatch.chdir(tmp_path)  # relative roots read from here, as lerobot-train read them
+    assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, "eased")) == (True, Path("eased"))
+    assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, str(tmp_path / "old"))) == (False, tmp_path / "old")
+    for unknown in ("recorded", "missing"):
+        assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, unknown)) is None
+    assert trained_on_eased_grip(tmp_path / "no_train_config") is None
+
+    eased = _checkpoint_trained_on(tmp_path, "eased")
+    assert demonstrator_ease_grip(None, eased) == (True, "as the policy's training demonstrations in eased")
+    assert demonstrator_ease_grip(False, eased) == (False, "as asked, unlike the policy's training demonstrations in eased")
+    assert demonstrator_ease_grip(True, eased) == (True, "as asked")
+    assert demonstrator_ease_grip(None, tmp_path / "no_train_config")[0] is False
+
+
+def test_a_dataset_without_root_is_looked_up_in_the_local_lerobot_cache(tmp_path, monkeypatch):
+    from lerobot_hdpl.experiments import handover
+
+    _collect_record(tmp_path / "cache" / "hdpl" / "tomm_box_lift", ease_grip=True)
+    monkeypatch.setattr("lerobot.utils.constants.HF_LEROBOT_HOME", tmp_path / "cache")
+    assert handover.trained_on_eased_grip(_checkpoint_trained_on(tmp_path, None)) == (
+        True, tmp_path / "cache" / "hdpl" / "tomm_box_lift")
 
 
 def test_a_demonstrator_without_phases_is_refused_by_name():

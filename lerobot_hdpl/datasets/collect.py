@@ -99,6 +99,16 @@ def default_repo_id(robot: str) -> str:
     return f"hdpl/{robot}_box_lift"
 
 
+def recorded_setting(root: Path, key: str) -> object | None:
+    """One of the arguments `collect` recorded the dataset in `root` with (`command_noise`,
+    `ease_grip`, `seed`, ...; a field older folders lack reads as its `RECORD_DEFAULTS` value).
+    None where `root` holds no collect record: a dataset from `lerobot-record`, or none at all."""
+    sidecar = Path(root) / "meta" / PROTOCOL_FILE
+    if not sidecar.is_file():
+        return None
+    return json.loads(sidecar.read_text()).get(key, RECORD_DEFAULTS.get(key))
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")

@@ -1,7 +1,7 @@
 """`lerobot-hdpl handover`: the scripted demonstrator drives up to a phase of its plan, then the policy.
 
     lerobot-hdpl handover --policy CKPT --robot tomm|airec [--task box_22cm]
-        [--phases start contact lift mid_lift] [--trials 10] [--seed 1000] [--ease-grip] [--out DIR]
+        [--phases start contact lift mid_lift] [--trials 10] [--seed 1000] [--ease-grip | --no-ease-grip] [--out DIR]
 
 Up to the handover the policy watches: it is given every observation and computes its command,
 as in closed loop, so its recurrent state has followed the demonstrator's episode, but the robot
@@ -19,6 +19,11 @@ Each episode also records what the hands did first: how far they rose and how fa
 away from the box faces over the `FIRST_MOVES_STEPS` steps after the handover (handed the squeezed
 box, the demonstrator rises and does not open; at the release it opens).
 
+The demonstrator relaxes its squeeze before letting go (`ease_grip`) when the policy's training
+demonstrations did (`collect --ease-grip`, read from the dataset its train_config.json names), so
+that before the handover the policy watches the kind of episode it learned from; `--ease-grip` or
+`--no-ease-grip` decides instead.
+
 Writes handover.json (every episode), handover.md (outcomes per phase) and handover.png.
 """
 
@@ -33,6 +38,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from lerobot_hdpl.datasets.collect import recorded_setting
 from lerobot_hdpl.envs.expert import PLAN_PHASES
 from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
@@ -86,6 +92,41 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
     return {"seed": seed, "phase": phase, "handover_step": at, "outcome": info["outcome"],
             "both_grasped": bool(info["both_grasped"]), "lifted": bool(info["lifted"]),
             "end_reason": info["end_reason"], **first_moves}
+
+
+def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
+    """Whether the policy in `checkpoint` learned from `collect --ease-grip` demonstrations, and the
+    dataset folder that tells: the one named in the train_config.json lerobot-train saves beside the
+    weights (a relative root read from the working directory, as lerobot-train read it; no root:
+    LeRobot's local copy of the repo id). None where that cannot be told: no train_config.json (a
+    policy saved by hand), the dataset not there, or one `collect` did not record."""
+    config = Path(checkpoint) / "train_config.json"
+    if not config.is_file():
+        return None
+    dataset = json.loads(config.read_text()).get("dataset") or {}
+    if dataset.get("root"):
+        root = Path(dataset["root"])
+    elif isinstance(dataset.get("repo_id"), str):
+        from lerobot.utils.constants import HF_LEROBOT_HOME
+
+        root = Path(HF_LEROBOT_HOME) / dataset["repo_id"]
+    else:
+        return None
+    eased = recorded_setting(root, "ease_grip")
+    return None if eased is None else (bool(eased), root)
+
+
+def demonstrator_ease_grip(asked: bool | None, checkpoint: Path) -> tuple[bool, str]:
+    """The demonstrator's `ease_grip` for handovers to `checkpoint`, and why: `asked` where given
+    (True / False), else as the policy's training demonstrations were recorded, else off."""
+    trained = trained_on_eased_grip(checkpoint)
+    if asked is None:
+        if trained is None:
+            return False, "no collect record of the policy's training dataset tells otherwise"
+        return trained[0], f"as the policy's training demonstrations in {trained[1]}"
+    if trained is not None and trained[0] != asked:
+        return asked, f"as asked, unlike the policy's training demonstrations in {trained[1]}"
+    return asked, "as asked"
 
 
 def policy_driver(policy, preprocessor, postprocessor) -> Driver:
@@ -151,9 +192,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="where the policy takes over (start: plain closed loop)")
     parser.add_argument("--trials", type=int, default=10, help="episodes per phase (seeds seed .. seed + trials - 1)")
     parser.add_argument("--seed", type=int, default=1000, help="first episode seed (1000: the tables' trials)")
-    parser.add_argument("--ease-grip", action="store_true",
-                        help="the demonstrator relaxes its squeeze before letting go, as it did for a policy trained "
-                             "on `collect --ease-grip` demonstrations (give it for such a policy)")
+    parser.add_argument("--ease-grip", action=argparse.BooleanOptionalAction, default=None,
+                        help="whether the demonstrator relaxes its squeeze before letting go (`collect --ease-grip`); "
+                             "default: as the policy's training demonstrations were recorded")
     parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
 
 
@@ -170,7 +211,10 @@ def run(args: argparse.Namespace) -> int:
     torch.set_num_threads(1)
     policy, pre, post = load_policy(args.policy)
     drive = policy_driver(policy, pre, post)
-    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=args.ease_grip)
+    ease_grip, why = demonstrator_ease_grip(args.ease_grip, args.policy)
+    print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
+          f" ({why})", flush=True)
+    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip)
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -184,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
     rows = summarize(episodes, args.robot)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
-        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": args.ease_grip,
+        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)
