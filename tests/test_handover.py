@@ -121,7 +121,7 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert "| retract |" in (out / "handover.md").read_text() and (out / "handover.png").stat().st_size > 1000
 
     # trained (say) on that firm dataset, and asked for the eased demonstrator all the same
-    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": str(root)}}))
+    _checkpoint_trained_on(ckpt, str(root))
     assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "retract", "--trials", "1",
                      "--ease-grip", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
@@ -129,13 +129,12 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
 
 
-def _checkpoint_trained_on(tmp_path, root, **dataset):
+def _checkpoint_trained_on(ckpt, root):
+    """`ckpt` with the train_config.json lerobot-train would write for a run on the dataset in `root`."""
     import json
 
-    ckpt = tmp_path / "ckpt"
     ckpt.mkdir(exist_ok=True)
-    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": root,
-                                                                    **dataset}}))
+    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": root}}))
     return ckpt
 
 
@@ -155,13 +154,14 @@ def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp
     _collect_record(tmp_path / "old")  # recorded before collect had --ease-grip: firm
     (tmp_path / "recorded" / "meta").mkdir(parents=True)  # lerobot-record's: no collect record
     monkeypatch.chdir(tmp_path)  # relative roots read from here, as lerobot-train read them
-    assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, "eased")) == (True, Path("eased"))
-    assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, str(tmp_path / "old"))) == (False, tmp_path / "old")
+    assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path / "ckpt", "eased")) == (True, Path("eased"))
+    old = _checkpoint_trained_on(tmp_path / "ckpt", str(tmp_path / "old"))
+    assert trained_on_eased_grip(old) == (False, tmp_path / "old")
     for unknown in ("recorded", "missing"):
-        assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path, unknown)) is None
+        assert trained_on_eased_grip(_checkpoint_trained_on(tmp_path / "ckpt", unknown)) is None
     assert trained_on_eased_grip(tmp_path / "no_train_config") is None
 
-    eased = _checkpoint_trained_on(tmp_path, "eased")
+    eased = _checkpoint_trained_on(tmp_path / "ckpt", "eased")
     assert demonstrator_ease_grip(None, eased) == (True, "as the policy's training demonstrations in eased")
     assert demonstrator_ease_grip(False, eased) == (False, "as asked, unlike the policy's training demonstrations in eased")
     assert demonstrator_ease_grip(True, eased) == (True, "as asked")
@@ -173,7 +173,7 @@ def test_a_dataset_without_root_is_looked_up_in_the_local_lerobot_cache(tmp_path
 
     _collect_record(tmp_path / "cache" / "hdpl" / "tomm_box_lift", ease_grip=True)
     monkeypatch.setattr("lerobot.utils.constants.HF_LEROBOT_HOME", tmp_path / "cache")
-    assert handover.trained_on_eased_grip(_checkpoint_trained_on(tmp_path, None)) == (
+    assert handover.trained_on_eased_grip(_checkpoint_trained_on(tmp_path / "ckpt", None)) == (
         True, tmp_path / "cache" / "hdpl" / "tomm_box_lift")
 
 
