@@ -129,12 +129,13 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
 
 
-def _checkpoint_trained_on(ckpt, root):
+def _checkpoint_trained_on(ckpt, root, output_dir=None):
     """`ckpt` with the train_config.json lerobot-train would write for a run on the dataset in `root`."""
     import json
 
-    ckpt.mkdir(exist_ok=True)
-    (ckpt / "train_config.json").write_text(json.dumps({"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": root}}))
+    ckpt.mkdir(parents=True, exist_ok=True)
+    config = {"dataset": {"repo_id": "hdpl/tomm_box_lift", "root": root}, "output_dir": output_dir}
+    (ckpt / "train_config.json").write_text(json.dumps(config))
     return ckpt
 
 
@@ -166,6 +167,27 @@ def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp
     assert demonstrator_ease_grip(False, eased) == (False, "as asked, unlike the policy's training demonstrations in eased")
     assert demonstrator_ease_grip(True, eased) == (True, "as asked")
     assert demonstrator_ease_grip(None, tmp_path / "no_train_config")[0] is False
+
+
+def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):
+    """lerobot-train ran in `run/` with relative --dataset.root and --output_dir; handover runs elsewhere."""
+    from lerobot_hdpl.experiments.handover import trained_on_eased_grip
+
+    run = tmp_path / "run"
+    _collect_record(run / "data" / "eased", ease_grip=True)
+    step = run / "outputs" / "train" / "hier" / "checkpoints" / "002000" / "pretrained_model"
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    _checkpoint_trained_on(step, "data/eased", output_dir="outputs/train/hier")
+    assert trained_on_eased_grip(step) == (True, run / "data" / "eased")
+    # the same path relative to here, through lerobot-train's `last` link
+    (run / "outputs" / "train" / "hier" / "checkpoints" / "last").symlink_to("002000")
+    assert trained_on_eased_grip(Path("../run/outputs/train/hier/checkpoints/last/pretrained_model"))[0] is True
+    # an output_dir that is not where the checkpoint lies tells nothing about the training folder
+    _checkpoint_trained_on(step, "data/eased", output_dir="outputs/train/other")
+    assert trained_on_eased_grip(step) is None
+    _checkpoint_trained_on(step, "data/eased", output_dir=str(run / "outputs" / "train" / "hier"))
+    assert trained_on_eased_grip(step) is None
 
 
 def test_a_dataset_without_root_is_looked_up_in_the_local_lerobot_cache(tmp_path, monkeypatch):

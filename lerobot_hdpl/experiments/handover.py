@@ -97,23 +97,42 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
 def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
     """Whether the policy in `checkpoint` learned from `collect --ease-grip` demonstrations, and the
     dataset folder that tells: the one named in the train_config.json lerobot-train saves beside the
-    weights (a relative root read from the working directory, as lerobot-train read it; no root:
-    LeRobot's local copy of the repo id). None where that cannot be told: no train_config.json (a
-    policy saved by hand), the dataset not there, or one `collect` did not record."""
+    weights (no root: LeRobot's local copy of the repo id). None where that cannot be told: no
+    train_config.json (a policy saved by hand), the dataset not there, or one `collect` did not record."""
     config = Path(checkpoint) / "train_config.json"
     if not config.is_file():
         return None
-    dataset = json.loads(config.read_text()).get("dataset") or {}
+    train_config = json.loads(config.read_text())
+    dataset = train_config.get("dataset") or {}
     if dataset.get("root"):
-        root = Path(dataset["root"])
+        roots = _dataset_root_candidates(Path(dataset["root"]), Path(checkpoint), train_config.get("output_dir"))
     elif isinstance(dataset.get("repo_id"), str):
         from lerobot.utils.constants import HF_LEROBOT_HOME
 
-        root = Path(HF_LEROBOT_HOME) / dataset["repo_id"]
+        roots = [Path(HF_LEROBOT_HOME) / dataset["repo_id"]]
     else:
         return None
-    eased = recorded_setting(root, "ease_grip")
-    return None if eased is None else (bool(eased), root)
+    for root in roots:
+        eased = recorded_setting(root, "ease_grip")
+        if eased is not None:
+            return bool(eased), root
+    return None
+
+
+def _dataset_root_candidates(root: Path, checkpoint: Path, output_dir: str | None) -> list[Path]:
+    """Where a train_config.json's dataset root may be. lerobot-train saves a relative root as given,
+    relative to the folder it ran in: that is this working directory if it is the same one, else the
+    folder the checkpoint path and a relative `output_dir` give (`<there>/<output_dir>/checkpoints/
+    <step>/pretrained_model`), so that a handover run from elsewhere still finds the dataset."""
+    if root.is_absolute():
+        return [root]
+    candidates = [root]
+    if output_dir and not Path(output_dir).is_absolute():
+        tail = (*Path(output_dir).parts, "checkpoints")
+        parts = checkpoint.absolute().parts[:-2]  # drop <step>/pretrained_model
+        if len(parts) > len(tail) and parts[-len(tail):] == tail:
+            candidates.append(Path(*parts[: -len(tail)]) / root)
+    return candidates
 
 
 def demonstrator_ease_grip(asked: bool | None, checkpoint: Path) -> tuple[bool, str]:
