@@ -181,9 +181,10 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
 
 def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp_path):
     records = [
-        {"seed": 1000, "outcome": "success", "both_reached": True, "lifted": True},
+        {"seed": 1000, "outcome": "success", "both_reached": True, "lifted": True, "condition": {"position_index": 1}},
         {"seed": None, "outcome": "fail"},  # a vector env's auto-reset episode: not a trial
-        {"seed": 1001, "outcome": "force_error", "both_reached": True, "lifted": False},
+        {"seed": 1001, "outcome": "force_error", "both_reached": True, "lifted": False,
+         "condition": {"position_index": 2}},
         {"seed": 1001, "outcome": "fail"},  # the same seed again: only its first episode counts
     ]
     (tmp_path / "outcomes.jsonl").write_text("\n".join(json.dumps(r) for r in records) + "\n")
@@ -191,6 +192,7 @@ def test_outcomes_keep_the_first_episode_of_each_seed_and_check_lerobot_eval(tmp
     result = read_outcomes(tmp_path, "tomm", "hierarchical_sarnn", "box_22cm", trials=2)
     assert result.counts() == {"success": 1, "force_error": 1, "fail": 0}
     assert result.both_reached == [True, True] and result.lifted == [True, False]
+    assert result.positions == [1, 2]
 
     (tmp_path / "eval_info.json").write_text(json.dumps({"overall": {"pc_success": 0.0, "n_episodes": 2}}))
     with pytest.raises(RuntimeError, match="outcome log has 1 successes but lerobot-eval counted 0"):

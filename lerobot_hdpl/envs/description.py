@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 ASSETS_DIR = Path(__file__).resolve().parent / "assets"
 SIDES = ("left", "right")
 """The two arms, in the order every state and action vector lists them (left half first)."""
+TABLE_POSITIONS = ("right of centre", "centre", "left of centre")
+"""What `BoxCondition.position_index` 0, 1, 2 mean on both robots (the robot's right is -y)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,7 @@ class BoxCondition:
     """Box centre (x, y) on the table."""
     yaw_deg: float = 0.0
     position_index: int = 0
+    """Which of the robot's three table positions, named by `TABLE_POSITIONS`."""
     taught: bool = True
     solref: tuple[float, float] = (0.01, 1.0)
     """Contact compliance of the box surface (MuJoCo solref: time constant s, damping ratio); softer

@@ -315,7 +315,8 @@ def read_outcomes(output_dir: Path, robot: str, policy_name: str, task: str, tri
     result = ConditionResult(robot, policy_name, task,
                              outcomes=[r["outcome"] for r in records],
                              both_reached=[bool(r.get("both_reached", False)) for r in records],
-                             lifted=[bool(r.get("lifted", False)) for r in records])
+                             lifted=[bool(r.get("lifted", False)) for r in records],
+                             positions=[r["condition"]["position_index"] for r in records if "condition" in r])
     ours = result.counts()["success"]
     if ours != lerobot_successes:
         raise RuntimeError(f"{output_dir}: outcome log has {ours} successes but lerobot-eval counted {lerobot_successes}")

@@ -8,6 +8,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from lerobot_hdpl.envs.description import TABLE_POSITIONS
+
 # Outcome classes per robot, in the paper's column order.
 OUTCOMES = {
     "tomm": ("success", "force_error", "fail"),
@@ -60,6 +62,8 @@ class ConditionResult:
     both_reached: list[bool] = field(default_factory=list)
     lifted: list[bool] = field(default_factory=list)
     """Per trial: both hands held the box `envs.task.LIFT_MIN_M` off the table (whatever happened next)."""
+    positions: list[int] = field(default_factory=list)
+    """Per trial: the box's table position (`TABLE_POSITIONS` index); empty where the log has none."""
 
     @property
     def trials(self) -> int:
@@ -71,6 +75,21 @@ class ConditionResult:
         if unknown:
             raise ValueError(f"{self.robot}: unknown outcome(s) {sorted(unknown)}; expected {OUTCOMES[self.robot]}")
         return {name: counter.get(name, 0) for name in OUTCOMES[self.robot]}
+
+    def success_by_position(self) -> dict[str, list[int]] | None:
+        """`TABLE_POSITIONS` name -> [successes, trials] at that position; None without positions.
+        Failures in these sims tend to gather at one position, which the totals hide."""
+        if not self.positions:
+            return None
+        if len(self.positions) != self.trials:
+            raise ValueError(f"{self.policy} on {self.task}: {len(self.positions)} positions for {self.trials} trials")
+        by_position = {name: [0, 0] for name in TABLE_POSITIONS}
+        for index, outcome in zip(self.positions, self.outcomes, strict=True):
+            if not 0 <= index < len(TABLE_POSITIONS):
+                raise ValueError(f"{self.policy} on {self.task}: unknown table position index {index}")
+            by_position[TABLE_POSITIONS[index]][0] += outcome == "success"
+            by_position[TABLE_POSITIONS[index]][1] += 1
+        return by_position
 
     def to_json(self) -> dict:
         counts = self.counts()
@@ -86,6 +105,7 @@ class ConditionResult:
             "success_wilson95": [low, high],
             "both_reached": sum(self.both_reached),
             "lifted": sum(self.lifted),
+            "success_by_position": self.success_by_position(),
             "paper_counts": dict(zip(OUTCOMES[self.robot], paper, strict=True)) if paper else None,
             "paper_trials": PAPER_TRIALS if paper else None,
         }
@@ -100,7 +120,7 @@ def markdown_table(results: list[ConditionResult]) -> str:
     # "lifted" shows what "fail" hides: a box lifted and held with both hands, then put down too far
     # from its start (beyond `envs.task.PUT_BACK_TOLERANCE_M`) counts as a fail, as does a box never grasped.
     header = ["policy", "condition", *names, "both reached", "lifted", "success 95% CI",
-              "paper (" + " / ".join(names) + ")"]
+              "success by position (" + " / ".join(TABLE_POSITIONS) + ")", "paper (" + " / ".join(names) + ")"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for result in results:
         row = result.to_json()
@@ -108,6 +128,8 @@ def markdown_table(results: list[ConditionResult]) -> str:
         low, high = row["success_wilson95"]
         paper = row["paper_counts"]
         paper_cell = " / ".join(f"{paper[n]}/{PAPER_TRIALS}" for n in names) if paper else "n/a"
+        by_position = row["success_by_position"]
+        position_cell = " / ".join(f"{s}/{n}" for s, n in by_position.values()) if by_position else "n/a"
         cells = [
             result.policy,
             result.task,
@@ -115,6 +137,7 @@ def markdown_table(results: list[ConditionResult]) -> str:
             f"{row['both_reached']}/{result.trials}",
             f"{row['lifted']}/{result.trials}",
             f"{low:.2f}-{high:.2f}",
+            position_cell,
             paper_cell,
         ]
         lines.append("| " + " | ".join(cells) + " |")
