@@ -199,7 +199,7 @@ def test_fingertip_taxels_rise_on_contact(env):
 def test_deeper_squeeze_gives_larger_fingertip_force(monkeypatch):
     totals = []
     for depth in (0.010, 0.030):
-        monkeypatch.setattr(AirecExpert, "SQUEEZE_M", (depth, depth))
+        monkeypatch.setattr(AirecExpert, "SQUEEZE_DEPTH_M", (depth, depth))
         e = AirecBoxLiftEnv(task="blue", position_jitter_m=0.0)
         e.reset(seed=1)
         _run_expert_until(e, lambda o, i: i["both_grasped"])

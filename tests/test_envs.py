@@ -367,3 +367,33 @@ def test_ease_grip_relaxes_the_squeeze_on_the_set_down_box_only(robot):
     assert held_eased == pytest.approx(held_firm, rel=0.05)
     assert letting_go_firm > 0.6 * held_firm  # the plain demonstrator lets go from the full squeeze
     assert letting_go_eased < 0.35 * held_eased, (letting_go_eased, held_eased)
+
+
+@pytest.mark.parametrize("robot", ["tomm", "airec"])
+def test_squeeze_depth_sets_how_hard_the_demonstrator_grips_and_nothing_else(robot):
+    """`squeeze_depth_m` replaces the demonstrator's own depth range, draw for draw: the same plan
+    otherwise (lift height), a deeper squeeze gives a harder grip on the box, and both still lift it."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    grip = {}
+    for depth in (None, (0.006, 0.006), (0.030, 0.030)):
+        env = ENVS[robot](task="taught", squeeze_depth_m=depth, render_mode=None)
+        forces = []
+        env.reset(seed=3)
+        squeezed = int(env.expert.phase_steps["lift"])
+        ep = run_expert_episode(env, seed=3, on_step=lambda e: forces.append(e.box_hold_forces().mean()))
+        grip[depth] = (env.expert.squeeze_depth_m, env.expert.lift_height_m, forces[squeezed - 1], ep.outcome)
+        env.close()
+    default, shallow, deep = grip[None], grip[(0.006, 0.006)], grip[(0.030, 0.030)]
+    assert (shallow[0], deep[0]) == (0.006, 0.030) and shallow[0] < default[0] < deep[0]
+    assert default[1] == shallow[1] == deep[1]  # the other draws are the same
+    assert shallow[2] < default[2] < deep[2], (shallow, default, deep)
+    assert default[3] == deep[3] == "success", (default, deep)
+
+
+@pytest.mark.parametrize(("depth", "match"), [((0.02,), "two numbers"), (("a", 0.01), "two numbers"),
+                                              ((0.02, 0.01), "low <= high"), ((0.0, 0.2), "<= 0.06"),
+                                              ((float("nan"), 0.01), "nan")])
+def test_a_bad_squeeze_depth_is_refused_by_name(depth, match):
+    with pytest.raises(ValueError, match=f"squeeze_depth_m.*{match}"):
+        TommBoxLiftEnv(task="box_26cm", squeeze_depth_m=depth)

@@ -62,7 +62,7 @@ def _demonstration_grasp(squeeze_m: tuple[float, float] | None = None, late_righ
 
     make_expert = edit_command = None
     if squeeze_m is not None:
-        expert = type("PressingLess", (AirecExpert,), {"SQUEEZE_M": squeeze_m})
+        expert = type("PressingLess", (AirecExpert,), {"SQUEEZE_DEPTH_M": squeeze_m})
 
         def make_expert(env):
             return expert(env.robot, env.condition, env.box_start_pos, np.random.default_rng(1))

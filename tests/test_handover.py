@@ -64,26 +64,27 @@ def test_first_moves_tell_a_lift_from_a_release(phase, rises, opens):
     assert result["outcome"] == "success"
     assert (result["rose_m"] > 0.03) is rises and abs(result["rose_m"]) < 0.15, result
     assert (result["opened_m"] > 0.03) is opens and result["opened_m"] > -0.01, result
+    assert result["squeeze_at_handover_n"] > 3.0, result  # handed a box the hands hold
 
 
 def test_summary_counts_outcomes_per_phase_in_order():
     episodes = [{"phase": "lift", "handover_step": 55, "outcome": "fail", "both_grasped": True, "lifted": False,
-                 "rose_m": 0.001, "opened_m": 0.08},
+                 "squeeze_at_handover_n": 7.0, "rose_m": 0.001, "opened_m": 0.08},
                 {"phase": "lift", "handover_step": 59, "outcome": "force_error", "both_grasped": True, "lifted": False,
-                 "rose_m": 0.003, "opened_m": 0.06},
+                 "squeeze_at_handover_n": 9.5, "rose_m": 0.003, "opened_m": 0.06},
                 {"phase": "start", "handover_step": 0, "outcome": "success", "both_grasped": True, "lifted": True,
-                 "rose_m": None, "opened_m": None}]
+                 "squeeze_at_handover_n": 0.0, "rose_m": None, "opened_m": None}]
     rows = summarize(episodes, "tomm")
     assert [r["phase"] for r in rows] == ["lift", "start"]
     assert rows[0] == {"phase": "lift", "trials": 2, "handover_step_median": 57.0, "success": 0,
-                      "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0,
+                      "force_error": 1, "fail": 1, "both_grasped": 2, "lifted": 0, "squeeze_at_handover_n_median": 8.25,
                       "rose_m_median": pytest.approx(0.002), "opened_m_median": pytest.approx(0.07)}
     assert rows[1]["rose_m_median"] is None and rows[1]["opened_m_median"] is None
     table = markdown(rows, "tomm", "box_22cm", "ckpt")
     header, rule = table.splitlines()[2:4]
-    assert header.count("|") == rule.count("|") == 10
-    assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 | 0.2 | 7.0 |" in table
-    assert "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 | - | - |" in table
+    assert header.count("|") == rule.count("|") == 11
+    assert "| lift | 57 | 0/2 | 1/2 | 1/2 | 2 | 0 | 8.2 | 0.2 | 7.0 |" in table
+    assert "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 | 0.0 | - | - |" in table
 
 
 def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
@@ -122,9 +123,11 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
 
     # trained (say) on that firm dataset, and asked for the eased demonstrator all the same
     _checkpoint_trained_on(ckpt, str(root))
-    assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "retract", "--trials", "1",
-                     "--ease-grip", "--out", str(out)]) == 0
+    assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "lift", "--trials", "1",
+                     "--ease-grip", "--squeeze-depth-mm", "30", "30", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
+    assert result["squeeze_depth_m"] == [0.03, 0.03]
+    assert result["phases"][0]["squeeze_at_handover_n_median"] > 12  # the default 14-24 mm squeeze: about 9 N
     assert result["ease_grip"] is True
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
 

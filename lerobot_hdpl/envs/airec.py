@@ -237,7 +237,7 @@ class AirecExpert(Expert):
     VIA_HEIGHT_M = (0.07, 0.13)
     STANDOFF_M = (0.06, 0.09)
     APPROACH_S = (1.0, 1.4)
-    SQUEEZE_M = (0.020, 0.030)
+    SQUEEZE_DEPTH_M = (0.020, 0.030)
     """How far past the box face the pads are commanded (the servo stiffness turns it into force)."""
     SETTLE_S = (0.3, 0.5)
     LIFT_M = (0.10, 0.15)
@@ -256,7 +256,7 @@ class AirecExpert(Expert):
     IK_ITERATIONS = 6
 
     def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
-                 ease_grip: bool = False):
+                 ease_grip: bool = False, squeeze_depth_m: tuple[float, float] | None = None):
         self.robot = robot
 
         def u(bounds):
@@ -268,7 +268,7 @@ class AirecExpert(Expert):
         pitch, toe_in = u(self.PITCH_RAD), u(self.TOE_IN_RAD)
         fingers = np.cos(pitch) * forward + np.array([0.0, 0.0, -np.sin(pitch)])
         pad_point = centre + u(self.GRASP_FORWARD_M) * forward + np.array([0.0, 0.0, u(self.GRASP_HEIGHT_M)])
-        squeeze = u(self.SQUEEZE_M)
+        squeeze = u(squeeze_depth_m or self.SQUEEZE_DEPTH_M)
         standoff = u(self.STANDOFF_M)
         lift = u(self.LIFT_M)
         self.squeeze_depth_m, self.lift_height_m = squeeze, lift
@@ -428,7 +428,8 @@ class AirecRobot(SimRobot):
         return data.sensordata[self._taxel_adr].reshape(2, -1).sum(axis=1)
 
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
-        return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip)
+        return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip,
+                           squeeze_depth_m=env.squeeze_depth_m)
 
 
 class AirecBoxLiftEnv(BoxLiftEnv):

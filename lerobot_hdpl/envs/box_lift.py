@@ -54,6 +54,23 @@ def _yaw_quat(yaw_deg: float) -> np.ndarray:
     return np.array([np.cos(half), 0.0, 0.0, np.sin(half)])
 
 
+MAX_SQUEEZE_DEPTH_M = 0.06
+"""Deeper than this past a box face the hands would cross most of the narrowest box."""
+
+
+def checked_squeeze_depth(depth_m) -> tuple[float, float] | None:
+    """`(low, high)` metres as floats, or None; a clear error for anything else."""
+    if depth_m is None:
+        return None
+    try:
+        low, high = (float(v) for v in depth_m)
+    except (TypeError, ValueError):
+        raise ValueError(f"squeeze_depth_m must be two numbers (low, high) in metres, got {depth_m!r}") from None
+    if not (0.0 <= low <= high <= MAX_SQUEEZE_DEPTH_M):
+        raise ValueError(f"squeeze_depth_m must satisfy 0 <= low <= high <= {MAX_SQUEEZE_DEPTH_M} m, got ({low}, {high})")
+    return low, high
+
+
 class BoxLiftEnv(gym.Env):
     """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
 
@@ -68,6 +85,7 @@ class BoxLiftEnv(gym.Env):
         position_jitter_m: float = DEFAULT_POSITION_JITTER_M,
         outcome_log: str | None = None,
         ease_grip: bool = False,
+        squeeze_depth_m: tuple[float, float] | None = None,
         **box_overrides,
     ):
         super().__init__()
@@ -87,6 +105,9 @@ class BoxLiftEnv(gym.Env):
         # Without it a firm, still squeeze at table height comes before both the lift and the
         # release, and nothing a policy senses tells the two apart (docs/investigations.md).
         self.ease_grip = bool(ease_grip)
+        # The demonstrator's squeeze-depth range instead of its own (`Expert.SQUEEZE_DEPTH_M`): how
+        # hard a grasp it hands over (`lerobot-hdpl handover --squeeze-depth-mm`) or records.
+        self.squeeze_depth_m = checked_squeeze_depth(squeeze_depth_m)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -102,9 +102,14 @@ class BoxCondition:
 class Expert(abc.ABC):
     """A scripted demonstrator for one episode; built at reset from privileged state."""
 
+    SQUEEZE_DEPTH_M: ClassVar[tuple[float, float]]
+    """The range each episode's squeeze depth is drawn from: how far past the box faces the hands are
+    commanded (metres). An env's `squeeze_depth_m` replaces it, draw for draw."""
     phase_steps: dict[str, float]
     """The control step each phase of its plan begins at (`expert.PLAN_PHASES`: contact, lift,
     hold, put_down, release, retract): where `lerobot-hdpl handover` gives a policy the robot."""
+    squeeze_depth_m: float
+    """This episode's squeeze depth."""
 
     @abc.abstractmethod
     def action(self, step: int) -> np.ndarray:

@@ -211,7 +211,7 @@ class TommExpert(Expert):
         start = np.concatenate(env.robot.ik.forward(HOME_JOINTS))
         grasp_z = box[2] + u(-0.015, 0.015)
         fore_aft = u(-0.02, 0.02)
-        depth = u(*self.SQUEEZE_DEPTH_M)
+        depth = u(*(env.squeeze_depth_m or self.SQUEEZE_DEPTH_M))
         lift = u(*self.LIFT_HEIGHT_M)
         t_reach0 = u(3, 10)
         plans = []  # per side: the poses and reach timing of its own path

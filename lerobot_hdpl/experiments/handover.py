@@ -80,6 +80,7 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
     while not done:
         if step == at:
             heights, gaps = sim.heights[:2].copy(), sim.face_gaps_m.copy()
+            squeeze_n = float(np.mean(sim.box_hold_forces()))  # what the policy is handed
         command = drive(obs)
         if step < at:
             command = sim.expert_action()
@@ -91,7 +92,7 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
                                                  float(np.mean(sim.face_gaps_m - gaps))), strict=True))
     return {"seed": seed, "phase": phase, "handover_step": at, "outcome": info["outcome"],
             "both_grasped": bool(info["both_grasped"]), "lifted": bool(info["lifted"]),
-            "end_reason": info["end_reason"], **first_moves}
+            "end_reason": info["end_reason"], "squeeze_at_handover_n": squeeze_n, **first_moves}
 
 
 def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
@@ -170,6 +171,7 @@ def summarize(episodes: list[dict], robot: str) -> list[dict]:
         row.update({name: sum(e["outcome"] == name for e in mine) for name in OUTCOMES[robot]})
         row["both_grasped"] = sum(e["both_grasped"] for e in mine)
         row["lifted"] = sum(e["lifted"] for e in mine)
+        row["squeeze_at_handover_n_median"] = float(np.median([e["squeeze_at_handover_n"] for e in mine]))
         for key in FIRST_MOVES:
             measured = [e[key] for e in mine if e.get(key) is not None]
             row[f"{key}_median"] = float(np.median(measured)) if measured else None
@@ -181,8 +183,8 @@ def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
     names = OUTCOMES[robot]
     lines = [f"Handover on {robot} / {task}, policy `{policy}`: the demonstrator drives until the phase, then the policy.", "",
              "| handed over at | step (median) | " + " | ".join(names) + " | both grasped | lifted | "
-             f"first {FIRST_MOVES_STEPS} steps: hands rose (cm) | hands opened (cm) |",
-             "|---" * (len(names) + 6) + "|"]
+             f"squeeze handed over (N per hand) | first {FIRST_MOVES_STEPS} steps: hands rose (cm) | hands opened (cm) |",
+             "|---" * (len(names) + 7) + "|"]
 
     def cm(value):
         return "-" if value is None else f"{100 * value:.1f}"
@@ -190,7 +192,7 @@ def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
     for r in rows:
         counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
         lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} "
-                     f"| {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
+                     f"| {r['squeeze_at_handover_n_median']:.1f} | {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
     return "\n".join(lines) + "\n"
 
 
@@ -214,6 +216,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ease-grip", action=argparse.BooleanOptionalAction, default=None,
                         help="whether the demonstrator relaxes its squeeze before letting go (`collect --ease-grip`); "
                              "default: as the policy's training demonstrations were recorded")
+    parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                        help="the demonstrator's squeeze depth past the box faces, drawn per episode from LOW..HIGH mm "
+                             "(default: its own, TOMM 14-24, AIREC 20-30): how firm a grasp a policy needs to lift")
     parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
 
 
@@ -233,7 +238,8 @@ def run(args: argparse.Namespace) -> int:
     ease_grip, why = demonstrator_ease_grip(args.ease_grip, args.policy)
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
           f" ({why})", flush=True)
-    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip)
+    squeeze_depth_m = None if args.squeeze_depth_mm is None else tuple(v / 1000 for v in args.squeeze_depth_mm)
+    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip, squeeze_depth_m=squeeze_depth_m)
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -248,6 +254,7 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
+         "squeeze_depth_m": squeeze_depth_m,
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)
