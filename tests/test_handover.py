@@ -67,6 +67,16 @@ def test_first_moves_tell_a_lift_from_a_release(phase, rises, opens):
     assert result["squeeze_at_handover_n"] > 3.0, result  # handed a box the hands hold
 
 
+def test_an_episode_ended_before_the_handover_reports_no_squeeze():
+    """A demonstrator squeezing 6 cm into the box trips TOMM's 30 N limit before the hold begins."""
+    env = gym.make(GYM_IDS["tomm"], task="box_26cm", render_mode=None, squeeze_depth_m=(0.06, 0.06))
+    result = handover_episode(env, lambda obs: env.unwrapped.expert_action(), seed=1, phase="hold")
+    env.close()
+    assert result["outcome"] == "force_error" and result["squeeze_at_handover_n"] is None, result
+    row = summarize([{**result, "rose_m": None, "opened_m": None}], "tomm")[0]
+    assert row["squeeze_at_handover_n_median"] is None and "| hold |" in markdown([row], "tomm", "box_26cm", "x")
+
+
 def test_summary_counts_outcomes_per_phase_in_order():
     episodes = [{"phase": "lift", "handover_step": 55, "outcome": "fail", "both_grasped": True, "lifted": False,
                  "squeeze_at_handover_n": 7.0, "rose_m": 0.001, "opened_m": 0.08},

@@ -77,6 +77,7 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
     at = handover_step(phase_steps or {}, phase)
     step, done, info = 0, False, {}
     first_moves = dict.fromkeys(FIRST_MOVES)  # None: the episode ended before they were measured
+    squeeze_n = None  # None: it ended before the handover (the demonstrator's squeeze tripped the force limit)
     while not done:
         if step == at:
             heights, gaps = sim.heights[:2].copy(), sim.face_gaps_m.copy()
@@ -171,7 +172,8 @@ def summarize(episodes: list[dict], robot: str) -> list[dict]:
         row.update({name: sum(e["outcome"] == name for e in mine) for name in OUTCOMES[robot]})
         row["both_grasped"] = sum(e["both_grasped"] for e in mine)
         row["lifted"] = sum(e["lifted"] for e in mine)
-        row["squeeze_at_handover_n_median"] = float(np.median([e["squeeze_at_handover_n"] for e in mine]))
+        squeezes = [e["squeeze_at_handover_n"] for e in mine if e.get("squeeze_at_handover_n") is not None]
+        row["squeeze_at_handover_n_median"] = float(np.median(squeezes)) if squeezes else None
         for key in FIRST_MOVES:
             measured = [e[key] for e in mine if e.get(key) is not None]
             row[f"{key}_median"] = float(np.median(measured)) if measured else None
@@ -189,10 +191,13 @@ def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
     def cm(value):
         return "-" if value is None else f"{100 * value:.1f}"
 
+    def newtons(value):
+        return "-" if value is None else f"{value:.1f}"
+
     for r in rows:
         counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
         lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} "
-                     f"| {r['squeeze_at_handover_n_median']:.1f} | {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
+                     f"| {newtons(r['squeeze_at_handover_n_median'])} | {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
     return "\n".join(lines) + "\n"
 
 
