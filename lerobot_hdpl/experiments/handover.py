@@ -188,16 +188,14 @@ def markdown(rows: list[dict], robot: str, task: str, policy: str) -> str:
              f"squeeze handed over (N per hand) | first {FIRST_MOVES_STEPS} steps: hands rose (cm) | hands opened (cm) |",
              "|---" * (len(names) + 7) + "|"]
 
-    def cm(value):
-        return "-" if value is None else f"{100 * value:.1f}"
-
-    def newtons(value):
-        return "-" if value is None else f"{value:.1f}"
+    def one_decimal(value, scale=1.0):  # "-": not measured (the episode ended first)
+        return "-" if value is None else f"{scale * value:.1f}"
 
     for r in rows:
         counts = " | ".join(f"{r[n]}/{r['trials']}" for n in names)
         lines.append(f"| {r['phase']} | {r['handover_step_median']:g} | {counts} | {r['both_grasped']} | {r['lifted']} "
-                     f"| {newtons(r['squeeze_at_handover_n_median'])} | {cm(r['rose_m_median'])} | {cm(r['opened_m_median'])} |")
+                     f"| {one_decimal(r['squeeze_at_handover_n_median'])} | {one_decimal(r['rose_m_median'], 100)} "
+                     f"| {one_decimal(r['opened_m_median'], 100)} |")
     return "\n".join(lines) + "\n"
 
 
