@@ -353,6 +353,26 @@ def test_ease_grip_is_recorded_and_a_resume_without_it_is_refused(tmp_path, caps
     assert json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"] == record["episodes"]
 
 
+def test_an_eased_grip_depth_is_recorded_and_checked(tmp_path, capsys):
+    from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M
+
+    # folders recorded before the flag existed eased to the demonstrator's own depth
+    assert collect.RECORD_DEFAULTS["eased_grip_depth_m"] == EASED_GRIP_DEPTH_M
+    root = tmp_path / "clear"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png", "--ease-grip")
+    assert collect.run(_args(*common, "--episodes", "1", "--eased-grip-depth-mm", "-5")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["eased_grip_depth_m"] == -0.005 and record["episodes"][0]["outcome"] == "success"
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "eased_grip_depth_m: folder has -0.005, this command asks for 0.003" in capsys.readouterr().err
+    for bad, message in ((("--eased-grip-depth-mm", "-5"), "it needs --ease-grip"),
+                         (("--ease-grip", "--eased-grip-depth-mm", "50"), "within -0.02..0.01 m"),
+                         (("--ease-grip", "--eased-grip-depth-mm", "nan"), "within -0.02..0.01 m")):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), *bad)) == 2
+        assert message in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 @pytest.mark.parametrize("bad", ["-0.01", "nan", "inf"])
 def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp_path, bad, capsys):
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2

@@ -397,3 +397,34 @@ def test_squeeze_depth_sets_how_hard_the_demonstrator_grips_and_nothing_else(rob
 def test_a_bad_squeeze_depth_is_refused_by_name(depth, match):
     with pytest.raises(ValueError, match=f"squeeze_depth_m.*{match}"):
         TommBoxLiftEnv(task="box_26cm", squeeze_depth_m=depth)
+
+
+@pytest.mark.parametrize("robot", ["tomm", "airec"])
+def test_an_eased_grip_clear_of_the_faces_leaves_no_touch_before_the_hands_open(robot):
+    """`eased_grip_depth_m` 1 cm clear: the hands back off the set-down box before they open; the plan is the
+    same up to the put-down, and the demonstrator still succeeds."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    runs = {}
+    for depth in (None, -0.01):
+        env = ENVS[robot](task="taught", ease_grip=True, eased_grip_depth_m=depth, render_mode=None)
+        ep = run_expert_episode(env, seed=2)
+        force = [i for i, n in enumerate(env.robot.state_names) if "force" in n]
+        phases = env.expert.phase_steps
+        runs[depth] = (ep, int(phases["put_down"]), np.asarray(ep.states)[int(phases["release"]), force].sum(),
+                       np.asarray(ep.states)[int(phases["hold"]), force].sum())
+        env.close()
+    (eased, put_down, eased_touch, held), (clear, _, clear_touch, _) = runs[None], runs[-0.01]
+    assert eased.outcome == clear.outcome == "success"
+    np.testing.assert_array_equal(np.asarray(eased.actions)[:put_down], np.asarray(clear.actions)[:put_down])
+    assert 0.05 * held < eased_touch < 0.35 * held, (eased_touch, held)  # 3 mm inside: a light touch
+    assert clear_touch < 0.02 * held, (clear_touch, held)  # clear of the faces: none
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [({"eased_grip_depth_m": -0.005}, "needs ease_grip=True"),
+                                               ({"ease_grip": True, "eased_grip_depth_m": 0.05}, "within -0.02..0.01"),
+                                               ({"ease_grip": True, "eased_grip_depth_m": float("nan")}, "within"),
+                                               ({"ease_grip": True, "eased_grip_depth_m": "deep"}, "a number of metres")])
+def test_a_bad_eased_grip_depth_is_refused_by_name(kwargs, match):
+    with pytest.raises(ValueError, match=f"eased_grip_depth_m.*{match}"):
+        TommBoxLiftEnv(task="box_26cm", **kwargs)

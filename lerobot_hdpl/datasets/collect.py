@@ -54,7 +54,7 @@ FPS = 10
 RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
-RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False}
+RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -109,6 +109,14 @@ def recorded_setting(root: Path, key: str) -> object | None:
     return json.loads(sidecar.read_text()).get(key, RECORD_DEFAULTS.get(key))
 
 
+def eased_grip_depth_m(args: argparse.Namespace) -> float:
+    """`--eased-grip-depth-mm` in metres: what the demonstrations are recorded with, and recorded as
+    (without the flag: the demonstrator's own, `RECORD_DEFAULTS`, = `envs.expert.EASED_GRIP_DEPTH_M`)."""
+    if args.eased_grip_depth_mm is None:
+        return RECORD_DEFAULTS["eased_grip_depth_m"]
+    return args.eased_grip_depth_mm / 1000
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
@@ -130,6 +138,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the demonstrator relaxes its squeeze on the set-down box before letting go, so that a "
                              "firm still squeeze at table height comes before the lift only (default: it lets go "
                              "from the full squeeze, as before; see docs/investigations.md)")
+    parser.add_argument("--eased-grip-depth-mm", type=float, default=None,
+                        help="with --ease-grip: how far inside the box faces the hands relax to before letting go "
+                             "(default 3, about 1.5 N on TOMM; negative: clear of the faces, no touch)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -284,7 +295,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
                 "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
-                "ease_grip": args.ease_grip}
+                "ease_grip": args.ease_grip, "eased_grip_depth_m": eased_grip_depth_m(args)}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -374,6 +385,7 @@ def collect(args) -> int:
 
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
+    from lerobot_hdpl.envs.box_lift import checked_eased_grip_depth
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -389,6 +401,13 @@ def collect(args) -> int:
         check_command_noise_std(args.command_noise)  # before the sim starts: nothing is created
     except ValueError:
         raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}") from None
+    if args.eased_grip_depth_mm is not None:
+        if not args.ease_grip:
+            raise CollectError("--eased-grip-depth-mm sets the depth of the eased grip: it needs --ease-grip")
+        try:
+            checked_eased_grip_depth(eased_grip_depth_m(args), ease_grip=True)
+        except ValueError as exc:
+            raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -397,9 +416,12 @@ def collect(args) -> int:
     use_videos = args.storage == "video"
 
     robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
+    # only when asked: the sim refuses an eased-grip depth without --ease-grip
+    asked_eased_grip_depth_m = None if args.eased_grip_depth_mm is None else eased_grip_depth_m(args)
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
-                                                  ease_grip=args.ease_grip))
+                                                  ease_grip=args.ease_grip,
+                                                  eased_grip_depth_m=asked_eased_grip_depth_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

@@ -256,7 +256,8 @@ class AirecExpert(Expert):
     IK_ITERATIONS = 6
 
     def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
-                 ease_grip: bool = False, squeeze_depth_m: tuple[float, float] | None = None):
+                 ease_grip: bool = False, squeeze_depth_m: tuple[float, float] | None = None,
+                 eased_grip_depth_m: float = EASED_GRIP_DEPTH_M):
         self.robot = robot
 
         def u(bounds):
@@ -312,7 +313,7 @@ class AirecExpert(Expert):
                 (t_hold, palm_at(-squeeze, lift)),
                 (t_put, palm_at(-squeeze, self.PUT_DOWN_ABOVE_M)),
                 # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
-                (t_rest, palm_at(-EASED_GRIP_DEPTH_M if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
+                (t_rest, palm_at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_at(standoff, self.PUT_DOWN_ABOVE_M + 0.01)),
                 (t_home, home_positions[k]),
             ]
@@ -429,7 +430,7 @@ class AirecRobot(SimRobot):
 
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip,
-                           squeeze_depth_m=env.squeeze_depth_m)
+                           squeeze_depth_m=env.squeeze_depth_m, eased_grip_depth_m=env.eased_grip_depth_m)
 
 
 class AirecBoxLiftEnv(BoxLiftEnv):

@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 
 from lerobot_hdpl.control import LOW_LEVEL_RATE_HZ, interpolation_waypoints  # noqa: E402
 from lerobot_hdpl.envs.description import ASSETS_DIR, BoxCondition, Expert, SimRobot  # noqa: E402
+from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M  # noqa: E402
 from lerobot_hdpl.envs.task import RUNAWAY_SPEED, RUNNING, EpisodeMonitor  # noqa: E402
 
 IMAGE_SIZE = 64
@@ -71,6 +72,26 @@ def checked_squeeze_depth(depth_m) -> tuple[float, float] | None:
     return low, high
 
 
+EASED_GRIP_DEPTH_RANGE_M = (-0.02, 0.01)
+"""Eased grips from 2 cm clear of the faces to 1 cm inside them (both demonstrators squeeze 14 mm or more)."""
+
+
+def checked_eased_grip_depth(depth_m, ease_grip: bool) -> float:
+    """The eased grip's depth in metres (`EASED_GRIP_DEPTH_M` for None); a clear error otherwise."""
+    if depth_m is None:
+        return EASED_GRIP_DEPTH_M
+    if not ease_grip:
+        raise ValueError("eased_grip_depth_m is the depth of the eased grip: it needs ease_grip=True")
+    low, high = EASED_GRIP_DEPTH_RANGE_M
+    try:
+        depth = float(depth_m)
+    except (TypeError, ValueError):
+        raise ValueError(f"eased_grip_depth_m must be a number of metres, got {depth_m!r}") from None
+    if not low <= depth <= high:  # also refuses nan
+        raise ValueError(f"eased_grip_depth_m must be within {low}..{high} m (negative: clear of the faces), got {depth}")
+    return depth
+
+
 class BoxLiftEnv(gym.Env):
     """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
 
@@ -86,6 +107,7 @@ class BoxLiftEnv(gym.Env):
         outcome_log: str | None = None,
         ease_grip: bool = False,
         squeeze_depth_m: tuple[float, float] | None = None,
+        eased_grip_depth_m: float | None = None,
         **box_overrides,
     ):
         super().__init__()
@@ -108,6 +130,8 @@ class BoxLiftEnv(gym.Env):
         # The demonstrator's squeeze-depth range instead of its own (`Expert.SQUEEZE_DEPTH_M`): how
         # hard a grasp it hands over (`lerobot-hdpl handover --squeeze-depth-mm`) or records.
         self.squeeze_depth_m = checked_squeeze_depth(squeeze_depth_m)
+        # With ease_grip: how far inside the faces the hands relax to (None: `EASED_GRIP_DEPTH_M`).
+        self.eased_grip_depth_m = checked_eased_grip_depth(eased_grip_depth_m, self.ease_grip)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -51,7 +51,8 @@ held, down, settled, released, home."""
 
 EASED_GRIP_DEPTH_M = 0.003
 """With an env's `ease_grip`, how far inside the box face the hands relax to while the set-down box
-settles, before they let go: about 1.5 N on TOMM's palm pad, against 7-12 N while it is held."""
+settles, before they let go: about 1.5 N on TOMM's palm pad, against 7-12 N while it is held. The
+env's `eased_grip_depth_m` (`collect --eased-grip-depth-mm`) sets another depth."""
 
 
 def plan_phase_steps(trajectory: KeyframeTrajectory) -> dict[str, float]:

@@ -16,7 +16,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
-from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M, KeyframeTrajectory, plan_phase_steps
+from lerobot_hdpl.envs.expert import KeyframeTrajectory, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
@@ -240,7 +240,7 @@ class TommExpert(Expert):
             lifted = squeeze + np.array([0.0, 0.0, lift])
             down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
             # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
-            eased = down + out * (depth - EASED_GRIP_DEPTH_M) if env.ease_grip else down
+            eased = down + out * (depth - env.eased_grip_depth_m) if env.ease_grip else down
             released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
             t_via = 0.5 * (t_start + t_pre)
             steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed]

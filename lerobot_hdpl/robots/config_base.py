@@ -27,6 +27,8 @@ class SimRobotConfig(RobotConfig):
             LeRobot 0.6.1 hands the policy only scalar features named `*.pos` / `*.vel`.
         ease_grip: the scripted demonstrator (`bimanual_scripted`) relaxes its squeeze on the
             set-down box before letting go (the env's `ease_grip`; `lerobot-hdpl collect --ease-grip`).
+        eased_grip_depth_m: with `ease_grip`, how far inside the box faces the hands relax to
+            (negative: clear of them; None: `envs.expert.EASED_GRIP_DEPTH_M`, 3 mm).
     """
 
     task: str = "taught"
@@ -36,6 +38,7 @@ class SimRobotConfig(RobotConfig):
     repetition: int | None = None
     feature_suffix: str = ""
     ease_grip: bool = False
+    eased_grip_depth_m: float | None = None
 
 
 @dataclass
