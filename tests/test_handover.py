@@ -136,7 +136,7 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
     assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "lift", "--trials", "1",
                      "--ease-grip", "--squeeze-depth-mm", "30", "30", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
-    assert result["squeeze_depth_m"] == [0.03, 0.03]
+    assert result["squeeze_depth_m"] == [0.03, 0.03] and result["eased_grip_depth_m"] == 0.003  # firm data: default
     assert result["phases"][0]["squeeze_at_handover_n_median"] > 12  # the default 14-24 mm squeeze: about 9 N
     assert result["ease_grip"] is True
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
@@ -180,6 +180,16 @@ def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp
     assert demonstrator_ease_grip(False, eased) == (False, "as asked, unlike the policy's training demonstrations in eased")
     assert demonstrator_ease_grip(True, eased) == (True, "as asked")
     assert demonstrator_ease_grip(None, tmp_path / "no_train_config")[0] is False
+
+
+def test_the_demonstrator_eases_as_deep_as_the_policy_training_demonstrations(tmp_path):
+    from lerobot_hdpl.experiments.handover import trained_eased_grip_depth
+
+    _collect_record(tmp_path / "clear", ease_grip=True, eased_grip_depth_m=-0.01)
+    _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the depth was a setting
+    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "a", str(tmp_path / "clear"))) == -0.01
+    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "old"))) == 0.003
+    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is None
 
 
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):

@@ -150,6 +150,13 @@ def demonstrator_ease_grip(asked: bool | None, checkpoint: Path) -> tuple[bool, 
     return asked, "as asked"
 
 
+def trained_eased_grip_depth(checkpoint: Path) -> float | None:
+    """How deep the eased grip of the policy's training demonstrations was (`collect
+    --eased-grip-depth-mm`), so a handover's demonstrator lets go as they did; None where unknown."""
+    trained = trained_on_eased_grip(checkpoint)
+    return None if trained is None else recorded_setting(trained[1], "eased_grip_depth_m")
+
+
 def policy_driver(policy, preprocessor, postprocessor) -> Driver:
     """A checkpoint as a `Driver`, through LeRobot's observation conversion and its own processors."""
     from lerobot.envs.utils import preprocess_observation
@@ -242,7 +249,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
           f" ({why})", flush=True)
     squeeze_depth_m = None if args.squeeze_depth_mm is None else tuple(v / 1000 for v in args.squeeze_depth_mm)
-    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip, squeeze_depth_m=squeeze_depth_m)
+    eased_grip_depth_m = trained_eased_grip_depth(args.policy) if ease_grip else None
+    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip, squeeze_depth_m=squeeze_depth_m,
+                   eased_grip_depth_m=eased_grip_depth_m)
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -257,7 +266,7 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
-         "squeeze_depth_m": squeeze_depth_m,
+         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m,
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)
