@@ -401,11 +401,13 @@ def collect(args) -> int:
         check_command_noise_std(args.command_noise)  # before the sim starts: nothing is created
     except ValueError:
         raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}") from None
-    if args.eased_grip_depth_mm is not None:
+    # converted once; the sim gets it only when asked (it refuses a depth without --ease-grip)
+    asked_eased_grip_depth_m = None if args.eased_grip_depth_mm is None else eased_grip_depth_m(args)
+    if asked_eased_grip_depth_m is not None:
         if not args.ease_grip:
             raise CollectError("--eased-grip-depth-mm sets the depth of the eased grip: it needs --ease-grip")
         try:
-            checked_eased_grip_depth(eased_grip_depth_m(args), ease_grip=True)
+            checked_eased_grip_depth(asked_eased_grip_depth_m, ease_grip=True)
         except ValueError as exc:
             raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
     if args.checkpoint_every < 1:
@@ -416,8 +418,6 @@ def collect(args) -> int:
     use_videos = args.storage == "video"
 
     robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
-    # only when asked: the sim refuses an eased-grip depth without --ease-grip
-    asked_eased_grip_depth_m = None if args.eased_grip_depth_mm is None else eased_grip_depth_m(args)
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
                                                   ease_grip=args.ease_grip,
