@@ -17,6 +17,11 @@ states, attention points and predictions are kept:
   over the first episode that dropped the box, if one did), each beside the scripted
   demonstrator's episode of the same seed, with the step at which each hand lifts: whether the two
   arms lift together. Not a figure of the paper; it shows why AIREC grasps fall.
+- face_gaps.png: each hand's distance outside its box face over every untaught-condition episode
+  (one row per episode: with the default 3 episodes, one per table position), beside the
+  demonstrator's on the same seed, with the palms' proximity range on TOMM: does the reach end
+  where the box stands, and near enough for the palms to sense it? Not a figure of the paper; it
+  shows a reach that is the same wherever the box stands.
 - sideways_drift.png: the box's sideways offset from where it stood over every episode above,
   coloured by outcome, against the put-back tolerance; and a push test on the first episode that
   lifted the box (untaught condition first): the held box pushed sideways for 0.4 s
@@ -49,6 +54,7 @@ import numpy as np
 
 from lerobot_hdpl.control import POLICY_PERIOD_S
 from lerobot_hdpl.envs.task import PUT_BACK_TOLERANCE_M
+from lerobot_hdpl.envs.tomm import PROXIMITY_RANGE_M
 from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
@@ -59,7 +65,7 @@ from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 COMPARISON_FIGURE = "fig8_hier_vs_single.png"
 """The one figure that needs --baseline (a single_sarnn checkpoint)."""
 FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", COMPARISON_FIGURE,
-                "lift_heights.png", "sideways_drift.png", "points_vs_box.png")
+                "lift_heights.png", "face_gaps.png", "sideways_drift.png", "points_vs_box.png")
 """The PNGs `run` writes into --out (COMPARISON_FIGURE only with --baseline)."""
 FIGURE_RECORDS = ("points_vs_box.json", "grasps.json", "grasps.md")
 """... and the numbers it writes beside them."""
@@ -216,6 +222,37 @@ def fig_lift_heights(runs: list[Rollout], demonstrations: dict, untaught: str) -
     return vstack(rows)
 
 
+FACE_GAP_AXIS_CM = (-5.0, 25.0)
+"""The face-gap panels show 5 cm pressed in to 25 cm out (TOMM's hands start about 19 cm out;
+gaps beyond are drawn at the edge)."""
+SENSING_RANGE_M = {"tomm": PROXIMITY_RANGE_M}
+"""How far a palm senses a face before touching it, per robot (AIREC's hands have touch only)."""
+
+
+def _gap_panel(trace: GraspTrace, title: str, sensing_m: float | None) -> np.ndarray:
+    gaps_cm = np.clip(100 * np.stack(trace.face_gaps), *FACE_GAP_AXIS_CM)
+    t = np.arange(len(gaps_cm))
+    series = [(t, np.zeros(len(t)), "box face", (0, 0, 0), True)]
+    if sensing_m is not None:
+        series.append((t, np.full(len(t), 100 * sensing_m), "proximity range", (120, 120, 120), True))
+    series += [(t, gaps_cm[:, 0], "left hand", PALETTE[0], False), (t, gaps_cm[:, 1], "right hand", PALETTE[1], False)]
+    return line_plot(series, title, size=(300, 620), ylabel="cm outside its face", y_range=FACE_GAP_AXIS_CM)
+
+
+def fig_face_gaps(runs: list[Rollout], demonstrations: dict, untaught: str, robot: str) -> np.ndarray:
+    """Each hand's gap to its box face, the policy (left column) against the demonstrator on the same
+    seed (right column): one row per untaught-condition episode."""
+    rows = []
+    for run in (r for r in runs if r.task == untaught):
+        demonstration, outcome = demonstrations[run.task, run.seed]
+        where = f"box y {100 * run.grasp.box_start_y_m:+.0f} cm"
+        rows.append(hstack([
+            _gap_panel(run.grasp, f"policy, {run.task} seed {run.seed}, {where}: {run.outcome}", SENSING_RANGE_M.get(robot)),
+            _gap_panel(demonstration, f"demonstrator, same seed: {outcome}", SENSING_RANGE_M.get(robot)),
+        ]))
+    return vstack(rows)
+
+
 DRIFT_AXIS_CM = 15.0
 """The sideways panels show +-15 cm (offsets beyond are drawn at the edge: a dropped box flies off)."""
 
@@ -347,13 +384,14 @@ def run(args: argparse.Namespace) -> int:
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
             for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
     untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]
-    # The demonstrator on every episode's seed, once: the lift-height figure and the grasp numbers.
+    # The demonstrator on every episode's seed, once: the lift-height and face-gap figures, the grasp numbers.
     demonstrations = {(r.task, r.seed): demonstrator_grasp(args.robot, r.task, r.seed) for r in runs}
     written = {
         "fig5_attention.png": fig5_attention(untaught[0]),
         "fig6_force.png": fig6_force(untaught[0]),
         "fig7_pca_states.png": fig7_pca(runs),
         "lift_heights.png": fig_lift_heights(runs, demonstrations, UNTAUGHT_TASK[args.robot]),
+        "face_gaps.png": fig_face_gaps(runs, demonstrations, UNTAUGHT_TASK[args.robot], args.robot),
     }
     # The push needs a lifted box: the first untaught episode that lifted it, else any that did.
     pushed = next((r for r in [*untaught, *runs] if r.lifted), untaught[0])

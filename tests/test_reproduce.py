@@ -58,6 +58,8 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     shapes = {name: cv2.imread(str(figs / name)).shape for name in FIGURE_FILES}
     assert shapes["fig7_pca_states.png"][1] >= 3 * 360  # Left, Right and Union panels
     assert shapes["lift_heights.png"][1] >= 2 * 620  # the policy beside the demonstrator
+    assert 300 <= shapes["face_gaps.png"][0] < 2 * 300  # one row: the one quick-mode untaught episode
+    assert shapes["face_gaps.png"][1] >= 2 * 620  # ... the policy beside the demonstrator
     assert shapes["fig8_hier_vs_single.png"][1] >= 2 * 360  # hierarchical beside single
     assert shapes["sideways_drift.png"][0] >= 2 * 300  # every episode's drift above the push test
     assert shapes["points_vs_box.png"][1] >= 2 * 5 * 64  # both sides' images, 5x

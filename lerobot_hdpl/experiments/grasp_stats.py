@@ -58,6 +58,8 @@ class GraspTrace:
     """Each hand's touch force (N), as the low level's force limit reads it."""
     box_half_height_m: float = 0.0
     """Half the box's height: hand heights minus this and the box bottom's are heights above its centre."""
+    box_start_y_m: float = 0.0
+    """Where the box stood sideways at reset (m, + to the robot's left): which table position it was."""
     commands: list[np.ndarray] = field(default_factory=list)
     """The command the low level reached in the step before (the action's units)."""
     tilt_deg: list[float] = field(default_factory=list)
@@ -70,6 +72,7 @@ class GraspTrace:
         self.heights.append(env.heights)
         self.hand_forces.append(np.asarray(env.robot.hand_forces(env.data), dtype=np.float64))
         self.box_half_height_m = env.condition.height_m / 2.0
+        self.box_start_y_m = float(env.box_start_pos[1])
         self.commands.append(env.last_command)
         self.tilt_deg.append(env.box_tilt_deg)
         self.both_grasped.append(env.both_grasped)
