@@ -242,13 +242,13 @@ def _gap_panel(trace: GraspTrace, title: str, sensing_m: float | None) -> np.nda
 def fig_face_gaps(runs: list[Rollout], demonstrations: dict, untaught: str, robot: str) -> np.ndarray:
     """Each hand's gap to its box face, the policy (left column) against the demonstrator on the same
     seed (right column): one row per untaught-condition episode."""
-    rows = []
+    sensing_m, rows = SENSING_RANGE_M.get(robot), []
     for run in (r for r in runs if r.task == untaught):
         demonstration, outcome = demonstrations[run.task, run.seed]
         where = f"box y {100 * run.grasp.box_start_y_m:+.0f} cm"
         rows.append(hstack([
-            _gap_panel(run.grasp, f"policy, {run.task} seed {run.seed}, {where}: {run.outcome}", SENSING_RANGE_M.get(robot)),
-            _gap_panel(demonstration, f"demonstrator, same seed: {outcome}", SENSING_RANGE_M.get(robot)),
+            _gap_panel(run.grasp, f"policy, {run.task} seed {run.seed}, {where}: {run.outcome}", sensing_m),
+            _gap_panel(demonstration, f"demonstrator, same seed: {outcome}", sensing_m),
         ]))
     return vstack(rows)
 
