@@ -57,6 +57,10 @@ ALL_POLICIES = POLICIES + BASELINE_POLICIES
 PROTOCOL_EPISODES = {"tomm": 24, "airec": 48}
 EPISODE_FRAMES = {"tomm": 180, "airec": 151}
 TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
+# With --temperature-anneal-from: the share of the steps trained at the soft start, then the share the
+# anneal to the final temperature takes; the rest trains at the final one, as inference runs.
+ANNEAL_HOLD_FRACTION = 0.35
+ANNEAL_FRACTION = 0.2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,6 +91,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
                              "refused: give it its own --out")
+    parser.add_argument("--temperature-anneal-from", type=float, default=None,
+                        help="train both SARNN policies at this spatial-softmax temperature for the first "
+                             f"{ANNEAL_HOLD_FRACTION:.0%} of the steps, then anneal it geometrically to --temperature over the next "
+                             f"{ANNEAL_FRACTION:.0%} (default: no anneal, the reference); a folder trained otherwise is refused")
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "
@@ -126,11 +134,16 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
 
 def train_arguments(robot: str, budget: Budget) -> list[str]:
     """lerobot-train flags both policies share: whole episodes from their first frame (full BPTT),
-    the point loss ramped in over the first third of training, the local dataset read offline."""
-    recipe = flag_values(sarnn_recipe(robot, budget))
+    the point loss ramped in over the first third of training (and, when asked, the spatial-softmax
+    temperature annealed over the steps the ANNEAL_* fractions give), the local dataset read offline."""
+    recipe = flag_values({key: value for key, value in sarnn_recipe(robot, budget).items() if value is not None})
+    anneal = ([f"--policy.temperature_hold_steps={round(ANNEAL_HOLD_FRACTION * budget.steps)}",
+               f"--policy.temperature_anneal_steps={max(1, round(ANNEAL_FRACTION * budget.steps))}"]
+              if budget.temperature_anneal_from is not None else [])
     return [
         *(f"--{key}={value}" for key, value in recipe.items() if key.startswith("policy.")),
         f"--policy.point_loss_ramp_steps={max(1, budget.steps // 3)}",
+        *anneal,
         f"--policy.scheduler_decay_steps={budget.steps if budget.cosine_decay else 0}",
         "--dataset.revision=main",
         f"--log_freq={max(1, min(50, budget.steps // 10))}",

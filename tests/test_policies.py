@@ -293,6 +293,50 @@ def test_a_temperature_that_is_not_positive_is_refused(temperature):
         make_config(temperature=temperature)
 
 
+def test_the_temperature_anneal_holds_then_falls_geometrically_to_the_final_temperature():
+    cfg = make_config(temperature=1e-4, temperature_anneal_from=1e-2, temperature_hold_steps=10, temperature_anneal_steps=20)
+    assert cfg.training_temperature(0) == cfg.training_temperature(10) == 1e-2
+    assert cfg.training_temperature(20) == pytest.approx(1e-3)  # half way, in log space
+    assert cfg.training_temperature(30) == pytest.approx(1e-4) == cfg.training_temperature(500)
+    assert make_config(temperature=1e-4).training_temperature(0) == 1e-4  # no anneal: the reference
+
+
+@pytest.mark.parametrize("fields", [{"temperature_anneal_from": 0.0}, {"temperature_anneal_from": float("nan")},
+                                    {"temperature_anneal_from": 1e-2, "temperature_hold_steps": -1},
+                                    {"temperature_anneal_from": 1e-2, "temperature_anneal_steps": -5}])
+def test_a_bad_temperature_anneal_is_refused(fields):
+    with pytest.raises(ValueError, match="temperature_(anneal_from|hold_steps)"):
+        make_config(**fields)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_training_softmax_follows_the_anneal_and_inference_uses_the_final_temperature(kind):
+    torch.manual_seed(0)
+    policy = make_policy(kind, temperature=1e-4, temperature_anneal_from=1.0, temperature_hold_steps=2,
+                         temperature_anneal_steps=2, **FP32)
+    batch = sequence_batch(b=1, t=3)
+    softmax = policy.model.vision["left"].spatial_softmax
+
+    def train_points() -> torch.Tensor:
+        _, info = policy.forward(batch)
+        points = policy.model._encode_points("left", batch[policy.config.left_image_key][:, 0])
+        return points, info["temperature"]
+
+    soft, soft_t = train_points()
+    policy.train_steps += 4  # past the hold and the anneal
+    sharp, sharp_t = train_points()
+    assert (soft_t, sharp_t) == (1.0, pytest.approx(1e-4)) and softmax.temperature == pytest.approx(1e-4)
+    # At temperature 1 the softmax over the feature maps is nearly flat: the points sit near the image
+    # centre; at 1e-4 they sit on the maps' peaks.
+    assert (soft - 0.5).abs().max() < (sharp - 0.5).abs().max()
+    policy.train_steps.zero_()
+    policy.forward(batch)
+    assert softmax.temperature == 1.0
+    policy.reset()
+    policy.select_action(step_batch(batch, 0))
+    assert softmax.temperature == pytest.approx(1e-4)
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_losses_ignore_padded_frames(kind):
     policy = make_policy(kind, **FP32)

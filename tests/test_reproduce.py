@@ -358,6 +358,26 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     assert "--policy.input_noise_std=0.1" in default_flags and "--policy.temperature=0.0001" in default_flags
     asked_flags = reproduce.train_arguments("airec", budgets[1])
     assert "--policy.input_noise_std=0.0" in asked_flags and "--policy.temperature=0.01" in asked_flags
+    assert not any("anneal" in flag or "hold_steps" in flag for flag in default_flags + asked_flags)
+
+
+def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+
+    budgets = []
+    monkeypatch.setattr(reproduce, "reproduce", lambda robot, budget, out, **kw: budgets.append(budget))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    reproduce.run(parser.parse_args(["--robot", "tomm", "--steps", "2000", "--temperature-anneal-from", "0.01"]))
+    flags = reproduce.train_arguments("tomm", budgets[0])
+    assert "--policy.temperature_anneal_from=0.01" in flags and "--policy.temperature=0.0001" in flags
+    hold = round(reproduce.ANNEAL_HOLD_FRACTION * 2000)
+    assert f"--policy.temperature_hold_steps={hold}" in flags
+    assert f"--policy.temperature_anneal_steps={round(reproduce.ANNEAL_FRACTION * 2000)}" in flags
+    # A folder trained without the anneal (its saved config has no such field) is not reused for one with it.
+    assert reproduce.sarnn_recipe("tomm", budgets[0])["policy.temperature_anneal_from"] == 0.01
 
 
 def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_in_the_table(tmp_path, monkeypatch):

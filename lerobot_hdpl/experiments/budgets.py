@@ -31,6 +31,8 @@ class Budget:
     """Std of the Gaussian noise added to the SARNN inputs in training ([0, 1] units; None: the policies' default)."""
     temperature: float | None = None
     """Spatial-softmax temperature of both SARNN policies (None: the policies' default, the reference's 1e-4)."""
+    temperature_anneal_from: float | None = None
+    """Temperature both SARNN policies start training at, annealed to `temperature` (None: no anneal, the reference)."""
     baseline_steps: int = 3000
     """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
     baseline_batch_size: int = 8
@@ -40,7 +42,7 @@ class Budget:
 
 
 # Budget fields that override a SARNN config field of the same name when set (None: the config's default).
-SARNN_FIELD_OVERRIDES = ("input_noise_std", "temperature")
+SARNN_FIELD_OVERRIDES = ("input_noise_std", "temperature", "temperature_anneal_from")
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
 # about 8 h per policy (one step of 8 whole TOMM episodes takes ~10 s, ~144 frames/s). The CPU

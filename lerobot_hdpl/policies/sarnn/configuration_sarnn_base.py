@@ -50,6 +50,9 @@ class SarnnConfigBase(PreTrainedConfig):
     SARNN (reference values of the EIPL SARNN):
         k_points: Attention points per image (k).
         temperature: Spatial-softmax temperature; smaller gives sharper attention.
+        temperature_anneal_from: Spatial-softmax temperature of the first training steps, annealed geometrically to `temperature` (None: `temperature` throughout, the reference); inference always uses `temperature`.
+        temperature_hold_steps: Optimizer steps trained at `temperature_anneal_from` before the anneal starts.
+        temperature_anneal_steps: Optimizer steps of the geometric anneal from `temperature_anneal_from` to `temperature`.
         heatmap_size: Width of the Gaussian heatmap `exp(-d^2 / heatmap_size)` drawn around a predicted point.
 
     Losses (all masked by `*_is_pad`, computed in the paper's [0, 1] range):
@@ -104,6 +107,12 @@ class SarnnConfigBase(PreTrainedConfig):
 
     k_points: int = 5
     temperature: float = 1e-4
+    # At 1e-4 the softmax is one-hot from the first step, so almost no gradient reaches the position
+    # encoder and its points never learn where the box is (docs/investigations.md); a softer start
+    # lets the encoder find the box before the points sharpen to the reference's temperature.
+    temperature_anneal_from: float | None = None
+    temperature_hold_steps: int = 0
+    temperature_anneal_steps: int = 0
     heatmap_size: float = 0.1
 
     image_loss_weight: float = 0.1
@@ -159,6 +168,26 @@ class SarnnConfigBase(PreTrainedConfig):
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
         if not self.temperature > 0.0:  # also refuses NaN
             raise ValueError(f"temperature must be > 0 (it divides the spatial-softmax logits); got {self.temperature}")
+        if self.temperature_anneal_from is not None and not self.temperature_anneal_from > 0.0:
+            raise ValueError(
+                f"temperature_anneal_from must be > 0 (it divides the spatial-softmax logits); got {self.temperature_anneal_from}"
+            )
+        if self.temperature_hold_steps < 0 or self.temperature_anneal_steps < 0:
+            raise ValueError(
+                "temperature_hold_steps and temperature_anneal_steps must be >= 0; got "
+                f"{self.temperature_hold_steps} and {self.temperature_anneal_steps}"
+            )
+
+    def training_temperature(self, step: int) -> float:
+        """The spatial-softmax temperature at optimizer step `step` of training: `temperature_anneal_from`
+        for the hold, then geometrically to `temperature` over the anneal, then `temperature`."""
+        if self.temperature_anneal_from is None:
+            return self.temperature
+        into_anneal = step - self.temperature_hold_steps
+        if into_anneal <= 0:
+            return self.temperature_anneal_from
+        frac = min(1.0, into_anneal / max(1, self.temperature_anneal_steps))
+        return self.temperature_anneal_from * (self.temperature / self.temperature_anneal_from) ** frac
 
     # --- LeRobot hooks --------------------------------------------------------------------------
 

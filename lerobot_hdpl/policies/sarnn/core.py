@@ -222,6 +222,11 @@ class SarnnCore(nn.Module):
             x = layer(x)
         return x
 
+    def set_temperature(self, temperature: float) -> None:
+        """Set both sides' spatial-softmax temperature (training anneals it; inference uses the config's)."""
+        for vision in self.vision.values():
+            vision.spatial_softmax.temperature = temperature
+
     def _encode_points(self, side: str, images: Tensor) -> Tensor:
         """Points (N, k, 2) of images (N, 3, H, W), conv part in bf16 when configured."""
         vision = self.vision[side]

@@ -112,6 +112,7 @@ class SarnnPolicyBase(PreTrainedPolicy):
         """One step: (B, 1, A). Advances the recurrent state."""
         self.eval()
         images = self._check_observation(batch, sequence=False)
+        self.model.set_temperature(self.config.temperature)
         action, self._rec_state, trace = self.model.step(
             images,
             batch[OBS_STATE],
@@ -158,7 +159,11 @@ class SarnnPolicyBase(PreTrainedPolicy):
         for key in (self.config.left_image_key, self.config.right_image_key):
             state_pad = state_pad | batch.get(f"{key}_is_pad", no_pad)
         action_pad = batch.get(f"{ACTION}_is_pad", no_pad)
+        temperature = self.config.training_temperature(int(self.train_steps))
+        self.model.set_temperature(temperature)
         loss, info = self.model.forward_sequence(
             {s: images[s] for s in SIDES}, state, action, state_pad, action_pad, self.point_loss_weight()
         )
+        if self.config.temperature_anneal_from is not None:
+            info["temperature"] = temperature
         return loss, info
