@@ -317,7 +317,7 @@ def test_training_softmax_follows_the_anneal_and_inference_uses_the_final_temper
     batch = sequence_batch(b=1, t=3)
     softmax = policy.model.vision["left"].spatial_softmax
 
-    def train_points() -> torch.Tensor:
+    def train_points() -> tuple[torch.Tensor, float]:
         _, info = policy.forward(batch)
         points = policy.model._encode_points("left", batch[policy.config.left_image_key][:, 0])
         return points, info["temperature"]
