@@ -37,6 +37,11 @@ states, attention points and predictions are kept:
   over every condition (experiments/point_probe.py), drawn over each side's image and coloured by
   where the box stood, with how well they predict that: before touch the points are all the
   policy knows of the box. Not a figure of the paper; it shows whether the reach can aim.
+- reach_vs_box.png (and reach_vs_box.json): the same resets run on in closed loop for the first
+  `REACH_STEPS` steps, the policy's and the demonstrator's: how far each hand moves sideways per
+  centimetre the box stands aside, how the hands' gap follows the box's width, and how well each
+  LSTM's hidden state tells where the box stands. Not a figure of the paper; it tells a blind reach
+  from one that knows where the box is and does not act on it.
 
 Unlike `reproduce`, this module runs the policy in-process (`experiments/closed_loop.py`), because
 it reads the policy's internal states, which no LeRobot command exposes.
@@ -59,15 +64,15 @@ from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
-from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_first_step
+from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_box
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 COMPARISON_FIGURE = "fig8_hier_vs_single.png"
 """The one figure that needs --baseline (a single_sarnn checkpoint)."""
 FIGURE_FILES = ("fig5_attention.png", "fig6_force.png", "fig7_pca_states.png", COMPARISON_FIGURE,
-                "lift_heights.png", "face_gaps.png", "sideways_drift.png", "points_vs_box.png")
+                "lift_heights.png", "face_gaps.png", "sideways_drift.png", "points_vs_box.png", "reach_vs_box.png")
 """The PNGs `run` writes into --out (COMPARISON_FIGURE only with --baseline)."""
-FIGURE_RECORDS = ("points_vs_box.json", "grasps.json", "grasps.md")
+FIGURE_RECORDS = ("points_vs_box.json", "reach_vs_box.json", "grasps.json", "grasps.md")
 """... and the numbers it writes beside them."""
 
 # Conditions shown per robot: the taught ones first, then the untaught test (paper Fig. 7).
@@ -334,6 +339,43 @@ def fig_points_vs_box(probe: PointProbe, summary: dict, scale: int = 5) -> np.nd
     return vstack([header, body], gap=0)
 
 
+REACH_STEPS = 80
+"""Closed-loop steps of the reach probe: 8 s, by when TOMM's demonstrator has closed on every box."""
+
+
+def fig_reach_vs_box(summary: dict) -> np.ndarray:
+    """The reach probe's curves (`ReachProbe.summary()`) over its steps: each hand's sideways gain and
+    the hands' width gain, policy (solid) against demonstrator (dashed), and the box's sideways
+    position read from each LSTM's hidden state against the box's own spread."""
+    def series(values, label, colour, dashed, scale=1.0):
+        # A step with too few episodes still running is None in the summary: left out of the line.
+        y = scale * np.array([np.nan if v is None else v for v in values], dtype=float)
+        finite = np.isfinite(y)
+        return (np.flatnonzero(finite), y[finite], label, colour, dashed)
+
+    policy, demonstrator = summary["policy"], summary["demonstrator"]
+    gains = [series(who["sideways_gain"][side], f"{name} {side}", PALETTE[i], name == "demonstrator")
+             for name, who in (("policy", policy), ("demonstrator", demonstrator))
+             for i, side in enumerate(SIDES)]
+    panels = [line_plot(gains, "sideways: hand cm per cm of box", ylabel="1: follows the box", y_range=(-0.5, 1.5))]
+    if policy["width_gain"] is not None:
+        widths = [series(policy["width_gain"], "policy", PALETTE[2], False),
+                  series(demonstrator["width_gain"], "demonstrator", PALETTE[2], True)]
+        panels.append(line_plot(widths, "closing: hands' gap cm per cm of width", ylabel="1: fits the box",
+                                y_range=(-0.5, 1.5)))
+    steps = np.arange(summary["steps"])
+    readouts = [(steps, np.full(len(steps), 100 * summary["box_y_spread_m"]), "box's own spread", (0, 0, 0), True)]
+    readouts += [series(rms, key, PALETTE[(3 + i) % len(PALETTE)], False, scale=100)
+                 for i, (key, rms) in enumerate(policy["state_box_y_readout_rms_m"].items())]
+    panels.append(line_plot(readouts, "box y read from the LSTM states", ylabel="RMS cm, leave one out",
+                            y_range=(0.0, 1.25 * 100 * summary["box_y_spread_m"])))
+    body = hstack(panels)
+    header = np.full((26, body.shape[1], 3), 255, np.uint8)
+    text(header, f"the first {summary['steps']} closed-loop steps of {summary['resets']} resets "
+                 f"(those of points_vs_box.png), the policy against the demonstrator", (4, 17), 0.42)
+    return vstack([header, body], gap=0)
+
+
 def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> tuple[SidePush, SidePush]:
     """The push test of one episode: (the policy's, the demonstrator's on the same seed)."""
     from lerobot_hdpl.envs.registry import ENVS
@@ -402,11 +444,14 @@ def run(args: argparse.Namespace) -> int:
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)
                   for i in range(args.episodes)]
         written[COMPARISON_FIGURE] = fig8_compare(untaught, single)
-    probe = probe_first_step(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK, args.seed)
-    probe_summary = probe.summary()
+    probe, reach = probe_box(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK,
+                             args.seed, reach_steps=REACH_STEPS)
+    probe_summary, reach_summary = probe.summary(), reach.summary()
     written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)
+    written["reach_vs_box.png"] = fig_reach_vs_box(reach_summary)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "points_vs_box.json").write_text(json.dumps(probe_summary, indent=2))
+    (args.out / "reach_vs_box.json").write_text(json.dumps(reach_summary, indent=2))
     write_grasps(runs, demonstrations, args.out)
     for name, image in written.items():
         save_png(args.out / name, image)

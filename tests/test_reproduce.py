@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from lerobot_hdpl.experiments.pipeline import prune_superseded_checkpoints, read_outcomes
-from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES
+from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES, REACH_STEPS
 
 CLI = str(Path(sys.executable).parent / "lerobot-hdpl")
 
@@ -66,6 +66,15 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     probe = json.loads((figs / "points_vs_box.json").read_text())
     assert probe["resets"] == 3 * 12 and probe["tasks"] == ["box_22cm", "box_26cm", "box_32cm"]
     assert probe["box_y_spread_m"] > 0.03  # the three table positions, 5 cm apart
+    reach = json.loads((figs / "reach_vs_box.json").read_text())
+    assert reach["resets"] == 3 * 12 and reach["steps"] == REACH_STEPS
+    assert shapes["reach_vs_box.png"][1] >= 3 * 560  # sideways, closing and state-readout panels
+    # By the probe's last step TOMM's demonstrator has closed on every box: each hand follows where
+    # it stands and the gap fits its width. The toy policy's states are all read (hierarchical).
+    demonstrator_end = reach["last_step"]["demonstrator"]
+    assert all(abs(demonstrator_end["sideways_gain"][side] - 1) < 0.1 for side in ("left", "right"))
+    assert abs(demonstrator_end["width_gain"] - 1) < 0.1
+    assert set(reach["policy"]["state_box_y_readout_rms_m"]) == {"left_h", "right_h", "union_h"}
     grasps = json.loads((figs / "grasps.json").read_text())
     policy_episodes, demonstrator_episodes = grasps["policy"]["episodes"], grasps["demonstrator"]["episodes"]
     assert [(e["task"], e["seed"]) for e in policy_episodes] == [(e["task"], e["seed"]) for e in demonstrator_episodes]

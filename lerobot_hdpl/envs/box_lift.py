@@ -453,19 +453,25 @@ class BoxLiftEnv(gym.Env):
         return float(np.degrees(np.arccos(np.clip(self.data.xmat[self._box_body][8], -1.0, 1.0))))
 
     @property
+    def hand_positions_m(self) -> np.ndarray:
+        """(2, 3): the left and right hand points in the world frame (m; y to the robot's left)
+        (privileged, for figures: whether the reach follows where the box stands)."""
+        return self.data.site_xpos[self._hand_site_ids].copy()
+
+    @property
     def face_gaps_m(self) -> np.ndarray:
         """Each hand point's distance (m) outside the box face on its side, along the box's width axis
         (the left hand's face is on the box's +y side); negative once the hand is pressed past the face
         (privileged, for figures: whether the hands closed to this box's width)."""
         width_axis = self.data.xmat[self._box_body].reshape(3, 3)[:, 1]
-        across = (self.data.site_xpos[self._hand_site_ids] - self.box_pos) @ width_axis
+        across = (self.hand_positions_m - self.box_pos) @ width_axis
         return np.array([across[0], -across[1]]) - self.condition.width_m / 2.0
 
     @property
     def heights(self) -> np.ndarray:
         """Heights above the table top (m) of the left hand, the right hand and the box's bottom face
         (privileged, for figures: whether the two hands lift together)."""
-        hands = self.data.site_xpos[self._hand_site_ids, 2]
+        hands = self.hand_positions_m[:, 2]
         box_bottom = self.box_pos[2] - self.condition.height_m / 2.0
         return np.array([*hands, box_bottom]) - self.table_top_z
 
