@@ -205,9 +205,7 @@ def probe_box(policy, preprocessor, postprocessor, robot: str, tasks: list[str] 
     `reach_steps` > 0, go on in closed loop for that many steps and run the demonstrator from the same
     resets (the `ReachProbe`; else None)."""
     import gymnasium as gym
-    from lerobot.envs.utils import preprocess_observation
 
-    steps = max(reach_steps, 1)
     names, box_xy, widths, points, first_images = [], [], [], [], None
     hands, demonstrator_hands, states = [], [], []
     for task in tasks:
@@ -216,33 +214,18 @@ def probe_box(policy, preprocessor, postprocessor, robot: str, tasks: list[str] 
         try:
             for i in range(resets_per_task):
                 obs, _ = env.reset(seed=seed + i)
-                policy.reset()
                 box_xy.append(np.asarray(sim.box_start_pos[:2], dtype=np.float64))
                 widths.append(sim.condition.width_m)
                 names.append(task)
                 if first_images is None:
                     first_images = np.stack([obs["pixels"][side] for side in SIDES])
-                episode_hands = np.full((steps, 2, 3), np.nan)
-                episode_states: dict[str, np.ndarray] = {}
-                for t in range(steps):
-                    episode_hands[t] = sim.hand_positions_m
-                    action = postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
-                    step = policy.last_step
-                    if t == 0:
-                        points.append(np.stack([step[f"{side}_points"][0].float().numpy() for side in SIDES]))
-                    for key in _hidden_state_keys(step) if reach_steps else ():
-                        hidden = step[key][0].float().numpy()
-                        if key not in episode_states:
-                            episode_states[key] = np.full((steps, hidden.shape[-1]), np.nan)
-                        episode_states[key][t] = hidden
-                    if reach_steps:
-                        obs, _, terminated, truncated, _ = env.step(action[0].numpy())
-                        if terminated or truncated:
-                            break
+                first_points, episode_hands, episode_states = _policy_reach(
+                    env, obs, policy, preprocessor, postprocessor, max(reach_steps, 1))
+                points.append(first_points)
                 if reach_steps:
                     hands.append(episode_hands)
                     states.append(episode_states)
-                    demonstrator_hands.append(_demonstrator_hands(env, seed + i, steps))
+                    demonstrator_hands.append(_demonstrator_hands(env, seed + i, reach_steps))
         finally:
             env.close()
     policy.reset()
@@ -252,6 +235,33 @@ def probe_box(policy, preprocessor, postprocessor, robot: str, tasks: list[str] 
     stacked_states = {key: np.stack([s[key] for s in states]) for key in states[0]}
     return point_probe, ReachProbe(np.stack(box_xy), np.asarray(widths, dtype=np.float64), np.stack(hands),
                                    np.stack(demonstrator_hands), stacked_states)
+
+
+def _policy_reach(env, obs, policy, preprocessor, postprocessor, steps: int):
+    """The policy in closed loop from a reset's `obs` for up to `steps` steps: the first step's points
+    (2, k, 2), the hand points (steps, 2, 3) before each command, and each LSTM's hidden state after
+    it (key -> (steps, H)); NaN after the episode ended."""
+    from lerobot.envs.utils import preprocess_observation
+
+    sim = env.unwrapped
+    policy.reset()
+    hands = np.full((steps, 2, 3), np.nan)
+    states: dict[str, np.ndarray] = {}
+    for t in range(steps):
+        hands[t] = sim.hand_positions_m
+        action = postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
+        step = policy.last_step
+        if t == 0:
+            first_points = np.stack([step[f"{side}_points"][0].float().numpy() for side in SIDES])
+        for key in _hidden_state_keys(step):
+            hidden = step[key][0].float().numpy()
+            if key not in states:
+                states[key] = np.full((steps, hidden.shape[-1]), np.nan)
+            states[key][t] = hidden
+        obs, _, terminated, truncated, _ = env.step(action[0].numpy())
+        if terminated or truncated:
+            break
+    return first_points, hands, states
 
 
 def _demonstrator_hands(env, seed: int, steps: int) -> np.ndarray:
