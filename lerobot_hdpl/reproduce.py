@@ -77,6 +77,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override the budget's training input noise of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.input_noise_std:g} as the reference's); a folder trained with another value is "
                              "refused: give it its own --out")
+    parser.add_argument("--state-noise-std", type=float, default=None,
+                        help="override the training noise on the SARNN states alone, keeping --input-noise-std on the "
+                             "images (default: the same noise on both, as the reference); a folder trained otherwise is refused")
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")

@@ -390,6 +390,41 @@ def test_image_loss_on_a_random_share_of_pairs_estimates_the_full_image_loss():
         make_config(image_loss_pair_fraction=0.0)
 
 
+def test_state_noise_can_differ_from_the_image_noise():
+    batch = sequence_batch(b=2, t=5)
+    state01 = to_unit_range(batch["observation.state"])
+    images = batch["observation.images.left"]
+
+    def training_inputs(**kw):
+        policy = make_policy(**kw, **FP32)
+        policy.train()
+        seen = {}
+        rollout = policy.model.rollout
+
+        def spy(noisy_images, noisy_state):
+            seen["images"], seen["state"] = noisy_images["left"], noisy_state
+            return rollout(noisy_images, noisy_state)
+
+        policy.model.rollout = spy
+        torch.manual_seed(0)
+        with torch.no_grad():
+            policy.forward(batch)
+        return (seen["state"] - state01).std().item(), (seen["images"] - images).std().item()
+
+    # The reference: one noise for both (state_noise_std None follows input_noise_std).
+    state_std, image_std = training_inputs(input_noise_std=0.1)
+    assert state_std == pytest.approx(0.1, rel=0.35) and image_std == pytest.approx(0.1, rel=0.05)
+    state_std, image_std = training_inputs(input_noise_std=0.1, state_noise_std=0.0)
+    assert state_std == 0.0 and image_std == pytest.approx(0.1, rel=0.05)
+    state_std, image_std = training_inputs(input_noise_std=0.0, state_noise_std=0.05)
+    assert state_std == pytest.approx(0.05, rel=0.35) and image_std == 0.0
+    for name in ("input_noise_std", "state_noise_std"):
+        with pytest.raises(ValueError, match=name):
+            make_config(**{name: -0.1})
+        with pytest.raises(ValueError, match=name):
+            make_config(**{name: float("nan")})
+
+
 def test_learning_rate_is_constant_by_default_and_decays_by_cosine_when_asked():
     assert make_config().get_scheduler_preset() is None  # the paper: constant Adam
     cfg = make_config(optimizer_lr=3e-3, scheduler_decay_steps=10, scheduler_final_lr_ratio=0.1)

@@ -368,6 +368,12 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     asked_flags = reproduce.train_arguments("airec", budgets[1])
     assert "--policy.input_noise_std=0.0" in asked_flags and "--policy.temperature=0.01" in asked_flags
     assert not any("anneal" in flag or "hold_steps" in flag for flag in default_flags + asked_flags)
+    # The states' own noise is passed only when asked (unset, the policies use input_noise_std).
+    assert not any("state_noise_std" in flag for flag in default_flags + asked_flags)
+    reproduce.run(parser.parse_args(["--robot", "tomm", "--state-noise-std", "0.02"]))
+    assert budgets[2].state_noise_std == 0.02 and budgets[2].input_noise_std is None
+    assert "--policy.state_noise_std=0.02" in reproduce.train_arguments("tomm", budgets[2])
+    assert reproduce.sarnn_recipe("tomm", budgets[2])["policy.state_noise_std"] == 0.02
 
 
 def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):

@@ -63,6 +63,7 @@ class SarnnConfigBase(PreTrainedConfig):
         point_loss_weight: Final weight of the MSE between predicted points and the next step's encoded points.
         point_loss_ramp_steps: Optimizer steps over which the point-loss weight ramps linearly from 0 to its final value.
         input_noise_std: Std of the Gaussian noise added in training to the images and states (fraction of the [0, 1] range).
+        state_noise_std: Std of the training noise on the states alone, in the same units (None: input_noise_std, the reference's one noise for both).
 
     Training windows:
         sequence_length: Frames per training sequence; the episode length (TOMM 180, AIREC 151) gives the paper's full BPTT.
@@ -124,6 +125,10 @@ class SarnnConfigBase(PreTrainedConfig):
     # steps is simpler to resume and to reason about with LeRobot's step-based training loop.
     point_loss_ramp_steps: int = 1000
     input_noise_std: float = 0.1
+    # Noisy states teach the model to shrink its next command towards the demonstrations' mean path
+    # (it cannot trust where the hand is); in closed loop that shrinkage compounds. A separate,
+    # smaller state noise tests that (docs/investigations.md, "Open loop, by box position").
+    state_noise_std: float | None = None
 
     sequence_length: int = 180
     start_at_episode_start: bool = True
@@ -164,6 +169,10 @@ class SarnnConfigBase(PreTrainedConfig):
                 f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
             )
         check_measured_input_weight(self.measured_input_weight)
+        for name in ("input_noise_std", "state_noise_std"):
+            value = getattr(self, name)
+            if value is not None and not value >= 0.0:  # also refuses NaN
+                raise ValueError(f"{name} must be >= 0 (a noise std); got {value}")
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
         if not self.temperature > 0.0:  # also refuses NaN
