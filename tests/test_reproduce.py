@@ -113,6 +113,8 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
                     "--out", str(open_loop)], check=True, timeout=300)
     result = json.loads((open_loop / "open_loop.json").read_text())
     assert sorted(result["episodes"]) == ["0", "2"]
+    # The quick set's first episodes all stand the box right of centre: no positions to compare.
+    assert result["box_y_m"] == [-0.05, -0.05] and result["box_following"] is None
     for side in ("left", "right"):
         mean = result["mean"][side]
         assert len(mean["point_steps"]) == 5 and all(0 <= s <= 2 ** 0.5 for s in mean["point_steps"])

@@ -15,8 +15,22 @@ Per side (left / right), averaged over the episodes:
   that jumps between two places in the image moves far more per step than the arm it watches:
   a flickering attention point, which the side's LSTM reads as input.
 
-Writes open_loop.json and one open_loop_episode_<N>.png per episode (the commands of one joint per
-side, predicted against recorded, and every attention point's x and y over the episode).
+When the episodes stand the box at more than one table position (their conditions in the dataset's
+meta/hdpl_protocol.json), `box_following` asks per side, step by step, of the command the
+demonstrations move most with the box (TOMM: the hand's sideways position):
+- `predicted_gain` / `recorded_gain`: its slope on where the box stands, over the episodes
+  (action units per metre; TOMM's demonstrations reach 1 as the palms arrive);
+- `predicted_departure_gain` / `recorded_departure_gain`: the same slope of the command's departure
+  from the measured position (command minus measured), summed over the steps so far. Under teacher
+  forcing the measured position already follows the box, so a command gain near 1 comes free; the
+  departures are the model's own part, the steps closed loop adds up. A sum near the recorded one:
+  the model's own steps would follow the box; near 0 or below: they pull back to the demonstrations'
+  mean path, whatever the measured position says.
+Run it over every episode (`--episodes $(seq 0 23)` for TOMM's 24) to have all positions.
+
+Writes open_loop.json, one open_loop_episode_<N>.png per episode (the commands of one joint per
+side, predicted against recorded, and every attention point's x and y over the episode) and, with
+several positions, open_loop_box_following.png.
 """
 
 from __future__ import annotations
@@ -29,9 +43,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from lerobot_hdpl.datasets.collect import PROTOCOL_FILE
 from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.closed_loop import load_policy
 from lerobot_hdpl.experiments.plots import PALETTE, hstack, line_plot, save_png, vstack
+from lerobot_hdpl.experiments.point_probe import per_step_slopes
 from lerobot_hdpl.policies.sarnn.core import to_unit_range
 from lerobot_hdpl.robots.names import SIDES  # the feature names' side prefixes
 
@@ -47,6 +63,7 @@ class OpenLoopEpisode:
     predicted_action: np.ndarray  # (T, A): the policy's command at step t, post-processed
     measured_state: np.ndarray  # (T, S) in the model's [0, 1] units
     trace: dict[str, np.ndarray]  # (T, ...) per key: state_pred (for t + 1), <side>_points, <side>_points_pred
+    recorded_state: np.ndarray | None = None  # (T, S) in the state's units (rad or m), as recorded
 
 
 def point_steps(points: np.ndarray) -> np.ndarray:
@@ -87,6 +104,74 @@ def mean_errors(episodes: list[dict[str, object]]) -> dict[str, object]:
     return mean
 
 
+def box_sideways_m(dataset_root: Path, episodes: list[int]) -> np.ndarray | None:
+    """Each episode's box centre y (m; the robot's right is -y) at its condition's table position, from
+    the dataset's protocol (nominal: without the reset's few-mm jitter); None without a protocol."""
+    from lerobot_hdpl.envs.registry import robot_class
+
+    path = Path(dataset_root) / "meta" / PROTOCOL_FILE
+    if not path.is_file():
+        return None
+    protocol = json.loads(path.read_text())
+    by_index = {e["episode_index"]: e["condition"] for e in protocol["episodes"]}
+    tasks = robot_class(protocol["robot"]).conditions.values()
+    positions = {(c.object, c.position_index): c.position[1] for task in tasks for c in task}
+    return np.array([positions[by_index[e]["object"], by_index[e]["position_index"]] for e in episodes])
+
+
+def _first_step_at(values: np.ndarray, share: float) -> int:
+    """The first index where values (T,) reach `share` of their maximum (NaN ignored)."""
+    return int(np.flatnonzero(np.nan_to_num(values) >= share * np.nanmax(values))[0])
+
+
+def box_following(runs: list[OpenLoopEpisode], box_y_m: np.ndarray) -> dict[str, dict[str, object]] | None:
+    """Per side, the command that moves most with the box in the recordings, and per step the gains
+    the module docstring names; None with fewer than 3 episodes or the box at one position only."""
+    if len(runs) < 3 or np.ptp(box_y_m) < 1e-9:
+        return None
+    steps = min(len(run.recorded_action) for run in runs)
+    names = runs[0].action_names
+    state_index = {name: i for i, name in enumerate(runs[0].state_names)}
+    recorded = np.stack([run.recorded_action[:steps] for run in runs])  # (E, T, A)
+    predicted = np.stack([run.predicted_action[:steps] for run in runs])
+    measured = np.stack([run.recorded_state[:steps] for run in runs])  # (E, T, S)
+    result = {}
+    for side in SIDES:
+        # Commands with a measured counterpart (the motion entries), so a departure is defined.
+        mine = [j for j, n in enumerate(names) if n.startswith(f"{side}_") and n in state_index]
+        if not mine:
+            continue
+        recorded_gain = per_step_slopes(box_y_m, recorded[:, :, mine])  # (T, len(mine))
+        j = mine[int(np.nanargmax(np.nanmax(np.abs(recorded_gain), axis=0)))]
+        position = measured[:, :, state_index[names[j]]]
+        result[side] = {
+            "command": names[j],
+            # The first step the recordings follow the box to 90% of their most: the reach has arrived.
+            "arrival_step": _first_step_at(np.abs(recorded_gain[:, mine.index(j)]), 0.9),
+            "recorded_gain": per_step_slopes(box_y_m, recorded[:, :, j]).round(4).tolist(),
+            "predicted_gain": per_step_slopes(box_y_m, predicted[:, :, j]).round(4).tolist(),
+            "recorded_departure_gain": np.cumsum(per_step_slopes(box_y_m, recorded[:, :, j] - position)).round(4).tolist(),
+            "predicted_departure_gain": np.cumsum(per_step_slopes(box_y_m, predicted[:, :, j] - position)).round(4).tolist(),
+        }
+    return result
+
+
+def box_following_figure(following: dict[str, dict[str, object]]) -> np.ndarray:
+    """Per side: the command's gain on where the box stands, and its departures' summed gain."""
+    panels = []
+    for side, gains in following.items():
+        t = np.arange(len(gains["recorded_gain"]))
+        panels.append(vstack([
+            line_plot([(t, np.array(gains["predicted_gain"]), "predicted", PALETTE[0], False),
+                       (t, np.array(gains["recorded_gain"]), "recorded", PALETTE[3], True)],
+                      f"{side}: {gains['command']} per m of box position"),
+            line_plot([(t, np.array(gains["predicted_departure_gain"]), "predicted", PALETTE[0], False),
+                       (t, np.array(gains["recorded_departure_gain"]), "recorded", PALETTE[3], True)],
+                      f"{side}: command - measured, per m of box, summed"),
+        ]))
+    return hstack(panels)
+
+
 @torch.no_grad()
 def teacher_forced_episode(policy, preprocessor, postprocessor, dataset, episode: int) -> OpenLoopEpisode:
     """Feed one recorded episode of `dataset` (a LeRobotDataset) through the policy, frame by frame."""
@@ -98,7 +183,7 @@ def teacher_forced_episode(policy, preprocessor, postprocessor, dataset, episode
     rows = np.flatnonzero(np.asarray(dataset.hf_dataset["episode_index"]) == episode)
     policy.reset()
     policy.record_trace = True
-    recorded, predicted, measured = [], [], []
+    recorded, predicted, measured, raw_state = [], [], [], []
     for row in rows:
         item = dataset[int(row)]
         batch = {key: item[key].unsqueeze(0) for key in (OBS_STATE, *camera_keys)}
@@ -106,11 +191,12 @@ def teacher_forced_episode(policy, preprocessor, postprocessor, dataset, episode
         batch = preprocessor(batch)
         predicted.append(postprocessor(policy.select_action(batch))[0].numpy())
         recorded.append(item[ACTION].numpy())
+        raw_state.append(item[OBS_STATE].numpy())
         measured.append(to_unit_range(batch[OBS_STATE][0]).numpy())  # the model's own [0, 1] units
     trace = {key: value[:, 0].float().numpy() for key, value in policy.stacked_trace().items()}
     policy.record_trace = False
     return OpenLoopEpisode(episode, list(features[OBS_STATE]["names"]), list(features[ACTION]["names"]),
-                           np.stack(recorded), np.stack(predicted), np.stack(measured), trace)
+                           np.stack(recorded), np.stack(predicted), np.stack(measured), trace, np.stack(raw_state))
 
 
 def figure(run: OpenLoopEpisode) -> np.ndarray:
@@ -159,17 +245,32 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--policy {args.policy} is a {policy.config.type} checkpoint; open-loop reads SARNN traces")
     # revision="main": a local folder has no Hub tags to resolve (offline).
     dataset = LeRobotDataset(f"local/{args.dataset.name}", root=args.dataset, episodes=args.episodes, revision="main")
-    per_episode = {}
+    per_episode, runs = {}, []
     for episode in args.episodes:
         recorded = teacher_forced_episode(policy, pre, post, dataset, episode)
+        runs.append(recorded)
         per_episode[episode] = side_errors(recorded)
         save_png(args.out / f"open_loop_episode_{episode}.png", figure(recorded))
         summary = ", ".join(f"{side} {per_episode[episode][side]['command_error']:.4f}" for side in SIDES)
         print(f"[open-loop] episode {episode}: mean command error {summary}", flush=True)
     mean = {side: mean_errors([errors[side] for errors in per_episode.values()]) for side in SIDES}
+    box_y_m = box_sideways_m(args.dataset, args.episodes)
+    following = box_following(runs, box_y_m) if box_y_m is not None else None
     result = {"policy": str(args.policy), "dataset": str(args.dataset), "mean": mean,
-              "episodes": {str(e): errors for e, errors in per_episode.items()}}
+              "episodes": {str(e): errors for e, errors in per_episode.items()},
+              "box_y_m": None if box_y_m is None else box_y_m.tolist(), "box_following": following}
     args.out.mkdir(parents=True, exist_ok=True)
+    if following:
+        save_png(args.out / "open_loop_box_following.png", box_following_figure(following))
+        for side, gains in following.items():
+            t = gains["arrival_step"]
+            print(f"[open-loop] {side}: {gains['command']} per m of box position at step {t} (the recordings' arrival), "
+                  f"predicted {gains['predicted_gain'][t]:.2f} against recorded {gains['recorded_gain'][t]:.2f}; its "
+                  f"departures from the measured position add up to {gains['predicted_departure_gain'][t]:.2f} by then "
+                  f"(recorded {gains['recorded_departure_gain'][t]:.2f})")
+    else:
+        print("[open-loop] box_following: fewer than 3 episodes, the box at one table position, or no "
+              f"{PROTOCOL_FILE} in the dataset; give --episodes at several positions to compare them")
     (args.out / "open_loop.json").write_text(json.dumps(result, indent=2))
     for side in SIDES:
         scalars = ", ".join(f"{k} {v:.4f}" for k, v in mean[side].items() if isinstance(v, float))

@@ -117,7 +117,7 @@ class PointProbe:
         }
 
 
-def _slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def per_step_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Per step, the least-squares slope of y (N, T, ...) on x (N,) over the resets still running there
     (finite y); NaN where fewer than 3 are, or x does not vary."""
     slopes = np.full(y.shape[1:], np.nan)
@@ -149,14 +149,14 @@ class ReachProbe:
     def sideways_gain(self, demonstrator: bool = False) -> np.ndarray:
         """(T, 2): each hand's sideways position per metre of the box's (left, right): 1 follows it."""
         hands = self.demonstrator_hands_m if demonstrator else self.hands_m
-        return _slopes(self.box_xy_m[:, 1], hands[..., 1])
+        return per_step_slopes(self.box_xy_m[:, 1], hands[..., 1])
 
     def width_gain(self, demonstrator: bool = False) -> np.ndarray | None:
         """(T,): the hands' sideways gap per metre of box width (1: closes to each width); None with one width."""
         if np.ptp(self.box_width_m) < 1e-9:
             return None
         hands = self.demonstrator_hands_m if demonstrator else self.hands_m
-        return _slopes(self.box_width_m, hands[:, :, 0, 1] - hands[:, :, 1, 1])
+        return per_step_slopes(self.box_width_m, hands[:, :, 0, 1] - hands[:, :, 1, 1])
 
     def state_readout_rms_m(self) -> dict[str, np.ndarray]:
         """Per LSTM, (T,): the RMS error of reading the box's sideways position from its hidden state
