@@ -92,7 +92,7 @@ def test_box_following_tells_a_model_s_own_steps_from_the_measured_position_it_c
         assert [following[side]["command"] for side in ("left", "right")] == ["left_hand_y", "right_hand_y"]
         # The recording reaches the box: gain 1 once arrived, its departures add up to the whole reach.
         assert following["left"]["recorded_gain"][-1] == pytest.approx(1.0)
-        assert following["left"]["arrival_step"] == 7  # the first step the recording is at the box
+        assert following["left"]["arrival_step"] == 6  # the first step the recording is 80% of the way
         assert following["left"]["recorded_departure_gain"][-1] == pytest.approx(1.0)
     assert faithful["right"]["predicted_departure_gain"][-1] == pytest.approx(1.0)
     # A model that copies the measured position still has command gain ~1 under teacher forcing ...

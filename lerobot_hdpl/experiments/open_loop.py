@@ -146,8 +146,8 @@ def box_following(runs: list[OpenLoopEpisode], box_y_m: np.ndarray) -> dict[str,
         position = measured[:, :, state_index[names[j]]]
         result[side] = {
             "command": names[j],
-            # The first step the recordings follow the box to 90% of their most: the reach has arrived.
-            "arrival_step": _first_step_at(np.abs(recorded_gain[:, mine.index(j)]), 0.9),
+            # The first step the recordings follow the box to 80% of their most: the reach has arrived.
+            "arrival_step": _first_step_at(np.abs(recorded_gain[:, mine.index(j)]), 0.8),
             "recorded_gain": per_step_slopes(box_y_m, recorded[:, :, j]).round(4).tolist(),
             "predicted_gain": per_step_slopes(box_y_m, predicted[:, :, j]).round(4).tolist(),
             "recorded_departure_gain": np.cumsum(per_step_slopes(box_y_m, recorded[:, :, j] - position)).round(4).tolist(),
