@@ -47,7 +47,7 @@ def per_step_reference_loss(policy, batch) -> torch.Tensor:
     state = to_unit_range(batch["observation.state"])
     action = to_unit_range(batch["action"])
     images = {s: batch[f"observation.images.{s}"] for s in SIDES}
-    noisy_state = state + torch.randn_like(state) * cfg.input_noise_std
+    noisy_state = state + torch.randn_like(state) * cfg.training_state_noise_std
     noisy_images = {s: x + torch.randn_like(x) * cfg.input_noise_std for s, x in images.items()}
     b, t = state.shape[:2]
     rec = core.initial_state(b, state.device)

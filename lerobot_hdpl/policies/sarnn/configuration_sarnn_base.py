@@ -237,6 +237,11 @@ class SarnnConfigBase(PreTrainedConfig):
             decay_lr=self.optimizer_lr * self.scheduler_final_lr_ratio,
         )
 
+    @property
+    def training_state_noise_std(self) -> float:
+        """The noise std training adds to the states: `state_noise_std`, or `input_noise_std` unset."""
+        return self.input_noise_std if self.state_noise_std is None else self.state_noise_std
+
     def validate_features(self) -> None:
         """Clear errors for a feature set the SARNN policies cannot use."""
         inputs = self.input_features or {}

@@ -310,9 +310,8 @@ class SarnnCore(nn.Module):
         action01 = to_unit_range(action.float())
         clean = {side: images[side].float().contiguous() for side in SIDES}
         noisy_state, noisy_images = state01, clean
-        state_noise_std = cfg.input_noise_std if cfg.state_noise_std is None else cfg.state_noise_std
-        if self.training and state_noise_std > 0:
-            noisy_state = state01 + torch.randn_like(state01) * state_noise_std
+        if self.training and cfg.training_state_noise_std > 0:
+            noisy_state = state01 + torch.randn_like(state01) * cfg.training_state_noise_std
         if self.training and cfg.input_noise_std > 0:
             # In place: one extra copy of the image batch, not three.
             noisy_images = {
