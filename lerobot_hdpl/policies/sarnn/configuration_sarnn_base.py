@@ -127,7 +127,8 @@ class SarnnConfigBase(PreTrainedConfig):
     input_noise_std: float = 0.1
     # Noisy states teach the model to shrink its next command towards the demonstrations' mean path
     # (it cannot trust where the hand is); in closed loop that shrinkage compounds. A separate,
-    # smaller state noise tests that (docs/investigations.md, "Open loop, by box position").
+    # smaller state noise tests that: 0.02 halves the shrinkage, and closed loop the arms then stay
+    # near their start pose (docs/investigations.md, "Open loop, by box position").
     state_noise_std: float | None = None
 
     sequence_length: int = 180
