@@ -142,13 +142,14 @@ def box_following(runs: list[OpenLoopEpisode], box_y_m: np.ndarray) -> dict[str,
         if not mine:
             continue
         recorded_gain = per_step_slopes(box_y_m, recorded[:, :, mine])  # (T, len(mine))
-        j = mine[int(np.nanargmax(np.nanmax(np.abs(recorded_gain), axis=0)))]
+        best = int(np.nanargmax(np.nanmax(np.abs(recorded_gain), axis=0)))
+        j = mine[best]
         position = measured[:, :, state_index[names[j]]]
         result[side] = {
             "command": names[j],
             # The first step the recordings follow the box to 80% of their most: the reach has arrived.
-            "arrival_step": _first_step_at(np.abs(recorded_gain[:, mine.index(j)]), 0.8),
-            "recorded_gain": per_step_slopes(box_y_m, recorded[:, :, j]).round(4).tolist(),
+            "arrival_step": _first_step_at(np.abs(recorded_gain[:, best]), 0.8),
+            "recorded_gain": recorded_gain[:, best].round(4).tolist(),
             "predicted_gain": per_step_slopes(box_y_m, predicted[:, :, j]).round(4).tolist(),
             "recorded_departure_gain": np.cumsum(per_step_slopes(box_y_m, recorded[:, :, j] - position)).round(4).tolist(),
             "predicted_departure_gain": np.cumsum(per_step_slopes(box_y_m, predicted[:, :, j] - position)).round(4).tolist(),
