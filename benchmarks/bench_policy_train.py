@@ -10,6 +10,8 @@ full batch in its own child process, so that its peak RSS is its own. Variants:
   decoders on all B x T frames at once in cache-sized chunks with activation checkpointing, LSTM input
   projections precomputed, only the recurrence sequential; convs in bf16 autocast or fp32.
 - `batched-bf16-no-checkpointing` (speed only): what the recomputation costs.
+- `batched-fp32-state-feedback` (not in the default list): `batched-fp32` trained on its own predicted
+  states (`state_feedback_weight=0.5`), whose LSTM input projections and heads run step by step.
 - `per-step-fp32`: the same model trained the way the reference SARNN trains: for each time step the
   whole model (both encoders, LSTMs, heads, decoder) on that step's batch, fp32, NCHW, all activations
   kept for one backward at the end. It cannot hold 24 x 180 frames in 24 GB, so it runs on the same 24
@@ -98,6 +100,7 @@ def _make(variant: str, t: int):
         sequence_length=max(t, 2),
         train_bf16=variant.startswith("batched-bf16"),
         activation_checkpointing=not variant.endswith("-no-checkpointing"),
+        state_feedback_weight=0.5 if variant.endswith("-state-feedback") else 0.0,
     )
     policy.train()
     return policy, torch.optim.Adam(policy.parameters(), lr=1e-3, eps=1e-7)

@@ -80,6 +80,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--state-noise-std", type=float, default=None,
                         help="override the training noise on the SARNN states alone, keeping --input-noise-std on the "
                              "images (default: the same noise on both, as the reference); a folder trained otherwise is refused")
+    parser.add_argument("--state-feedback-weight", type=float, default=None,
+                        help="train both SARNN policies on a mix of the measured state and their own prediction of it "
+                             "from the step before, this share their own (default 0: teacher forcing, as the reference); "
+                             "a folder trained otherwise is refused")
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")

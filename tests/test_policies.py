@@ -401,9 +401,9 @@ def test_state_noise_can_differ_from_the_image_noise():
         seen = {}
         rollout = policy.model.rollout
 
-        def spy(noisy_images, noisy_state):
+        def spy(noisy_images, noisy_state, *rest):
             seen["images"], seen["state"] = noisy_images["left"], noisy_state
-            return rollout(noisy_images, noisy_state)
+            return rollout(noisy_images, noisy_state, *rest)
 
         policy.model.rollout = spy
         torch.manual_seed(0)
@@ -423,6 +423,61 @@ def test_state_noise_can_differ_from_the_image_noise():
             make_config(**{name: -0.1})
         with pytest.raises(ValueError, match=name):
             make_config(**{name: float("nan")})
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_step_before(kind):
+    torch.manual_seed(0)
+    core = make_policy(kind, **FP32).model
+    state_dim = core.config.input_features["observation.state"].shape[0]
+    b, t = 2, 4
+    images = {s: torch.rand(b, t, 3, 64, 64) for s in ("left", "right")}
+    state01 = torch.rand(b, t, state_dim)
+    seen = []
+    project = core.project_inputs
+
+    def spy(x_left, x_right):
+        seen.append((x_left, x_right))
+        return project(x_left, x_right)
+
+    core.project_inputs = spy
+    feedback = 0.25
+    roll = core.rollout(images, state01, state_feedback=feedback)
+    assert len(seen) == t  # one projection per step: each step's input needs the step before's output
+    measured = core._split_state(state01)
+    n_pt = 2 * core.k
+    for step, (x_left, x_right) in enumerate(seen):
+        for side, x in (("left", x_left), ("right", x_right)):
+            expected = measured[side][:, step]
+            if step > 0:
+                expected = (1 - feedback) * expected + feedback * roll["outs"][side][0][:, step - 1]
+            torch.testing.assert_close(x[:, n_pt:], expected)
+            torch.testing.assert_close(x[:, :n_pt], roll["points"][side][:, step].flatten(-2))
+
+    # Gradients run through the fed-back prediction: the state head now shapes the later actions.
+    def state_head_grad(fb):
+        core.zero_grad(set_to_none=True)
+        out = core.rollout(images, state01, state_feedback=fb)["outs"]
+        (out["left"][1][:, -1].sum() + out["right"][1][:, -1].sum()).backward()
+        grads = [core.heads[s].state.weight.grad for s in ("left", "right")]
+        return sum(0.0 if g is None else g.abs().sum().item() for g in grads)  # None: no path from it
+
+    assert state_head_grad(0.0) == 0.0 and state_head_grad(feedback) > 0.0
+
+
+def test_state_feedback_is_training_only_and_checked():
+    batch = sequence_batch(b=2, t=5)
+    teacher = make_policy(**FP32, input_noise_std=0.0)
+    fed = make_policy(**FP32, input_noise_std=0.0, state_feedback_weight=0.5)
+    fed.load_state_dict(teacher.state_dict())
+    with torch.no_grad():
+        teacher.train(), fed.train()
+        assert fed.forward(batch)[0] != pytest.approx(teacher.forward(batch)[0].item(), rel=1e-6)
+        teacher.eval(), fed.eval()  # evaluation scores the model as select_action runs it: measured states
+        assert fed.forward(batch)[0] == pytest.approx(teacher.forward(batch)[0].item(), rel=1e-6)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="state_feedback_weight"):
+            make_config(state_feedback_weight=bad)
 
 
 def test_learning_rate_is_constant_by_default_and_decays_by_cosine_when_asked():

@@ -1,6 +1,7 @@
 """`lerobot-hdpl reproduce --quick`: the whole experiment pipeline at toy scale (a smoke test;
 its numbers are not results), through the installed console scripts."""
 
+import dataclasses
 import json
 import os
 import shutil
@@ -376,6 +377,11 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     assert budgets[2].state_noise_std == 0.02 and budgets[2].input_noise_std is None
     assert "--policy.state_noise_std=0.02" in reproduce.train_arguments("tomm", budgets[2])
     assert reproduce.sarnn_recipe("tomm", budgets[2])["policy.state_noise_std"] == 0.02
+    # Feeding back the model's own states: written out by default (0, teacher forcing) and when asked.
+    assert "--policy.state_feedback_weight=0.0" in default_flags
+    reproduce.run(parser.parse_args(["--robot", "tomm", "--state-feedback-weight", "0.5"]))
+    assert "--policy.state_feedback_weight=0.5" in reproduce.train_arguments("tomm", budgets[3])
+    assert reproduce.sarnn_recipe("tomm", budgets[3])["policy.state_feedback_weight"] == 0.5
 
 
 def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):
@@ -459,6 +465,16 @@ def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tm
     (pretrained / "train_config.json").write_text(json.dumps(saved))
     pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=0, recipe=recipe)
     assert commands == []  # the same settings: the finished run is reused
+
+    # A run saved before a field existed lacks it, and counts as trained with the field's default.
+    saved["policy"]["type"] = "hierarchical_sarnn"
+    del saved["policy"]["state_feedback_weight"]
+    (pretrained / "train_config.json").write_text(json.dumps(saved))
+    pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=0, recipe=recipe)
+    assert commands == []
+    fed = reproduce.sarnn_recipe("airec", dataclasses.replace(budget, state_feedback_weight=0.5))
+    with pytest.raises(pipeline.RecipeMismatch, match=r"policy.state_feedback_weight is 0.0, asked 0.5"):
+        pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=0, recipe=fed)
 
 
 def test_pca_finds_the_direction_of_largest_variance():

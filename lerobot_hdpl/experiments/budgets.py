@@ -31,6 +31,8 @@ class Budget:
     """Std of the Gaussian noise added to the SARNN inputs in training ([0, 1] units; None: the policies' default)."""
     state_noise_std: float | None = None
     """Std of the training noise on the SARNN states alone (None: the policies' default, `input_noise_std`)."""
+    state_feedback_weight: float | None = None
+    """Share of the SARNN's own predicted state in its training state input (None: the policies' default, 0: teacher forcing)."""
     temperature: float | None = None
     """Spatial-softmax temperature of both SARNN policies (None: the policies' default, the reference's 1e-4)."""
     temperature_anneal_from: float | None = None
@@ -44,7 +46,9 @@ class Budget:
 
 
 # Budget fields that override a SARNN config field of the same name when set (None: the config's default).
-SARNN_FIELD_OVERRIDES = ("input_noise_std", "state_noise_std", "temperature", "temperature_anneal_from")
+SARNN_FIELD_OVERRIDES = (
+    "input_noise_std", "state_noise_std", "state_feedback_weight", "temperature", "temperature_anneal_from",
+)
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is
 # about 8 h per policy (one step of 8 whole TOMM episodes takes ~10 s, ~144 frames/s). The CPU

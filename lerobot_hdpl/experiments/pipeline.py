@@ -10,6 +10,7 @@ flags of `eval_info.json`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -155,16 +156,37 @@ def recipe_mismatches(pretrained: Path, recipe: dict[str, object]) -> list[str]:
 
     `lerobot-train --resume=true` trains on with the saved config whatever flags come with it, so a
     run is only reused or continued when these agree.
+
+    A policy field the saved config lacks was added after that run: it counts as the field's
+    default, which every new field is given so as to keep the behaviour from before it.
     """
     saved = json.loads((pretrained / "train_config.json").read_text())
     found = []
     for key, asked in recipe.items():
         value = saved
         for part in key.split("."):
-            value = value.get(part) if isinstance(value, dict) else None
+            value = value.get(part, _ABSENT) if isinstance(value, dict) else None
+        if value is _ABSENT and key.startswith("policy."):
+            value = _policy_field_default(saved["policy"].get("type"), key.removeprefix("policy."))
         if value != asked:
-            found.append(f"{key} is {value!r}, asked {asked!r}")
+            found.append(f"{key} is {'absent' if value is _ABSENT else repr(value)}, asked {asked!r}")
     return found
+
+
+_ABSENT = object()
+
+
+def _policy_field_default(policy_type: str | None, name: str) -> object:
+    """The default of field `name` of the registered policy config `policy_type` (_ABSENT: no such
+    field, or no such type)."""
+    from lerobot.configs import PreTrainedConfig
+
+    if policy_type not in PreTrainedConfig.get_known_choices():
+        return _ABSENT
+    fields = {f.name: f for f in dataclasses.fields(PreTrainedConfig.get_choice_class(policy_type))}
+    if name not in fields or fields[name].default is dataclasses.MISSING:
+        return _ABSENT
+    return fields[name].default
 
 
 def training_finished(output_dir: Path, steps: int) -> bool:

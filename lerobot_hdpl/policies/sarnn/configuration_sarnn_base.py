@@ -64,6 +64,7 @@ class SarnnConfigBase(PreTrainedConfig):
         point_loss_ramp_steps: Optimizer steps over which the point-loss weight ramps linearly from 0 to its final value.
         input_noise_std: Std of the Gaussian noise added in training to the images and states (fraction of the [0, 1] range).
         state_noise_std: Std of the training noise on the states alone, in the same units (None: input_noise_std, the reference's one noise for both).
+        state_feedback_weight: Share of the model's own predicted state in the state input of each training step after the first, the rest the (noised) measured one, gradients through both (0: teacher forcing, the reference); select_action always reads the measured state.
 
     Training windows:
         sequence_length: Frames per training sequence; the episode length (TOMM 180, AIREC 151) gives the paper's full BPTT.
@@ -130,6 +131,11 @@ class SarnnConfigBase(PreTrainedConfig):
     # smaller state noise tests that: 0.02 halves the shrinkage, and closed loop the arms then stay
     # near their start pose (docs/investigations.md, "Open loop, by box position").
     state_noise_std: float | None = None
+    # Teacher-forced, the measured hand already follows the box, so a command that follows it comes
+    # free and the model's own steps may pull back to the mean path (docs/investigations.md, "Open
+    # loop, by box position"); closed loop, those steps add up. Fed its own predicted states, the
+    # training loss sees that drift (scheduled sampling, Bengio et al. 2015, as a fixed mix).
+    state_feedback_weight: float = 0.0
 
     sequence_length: int = 180
     start_at_episode_start: bool = True
@@ -174,6 +180,10 @@ class SarnnConfigBase(PreTrainedConfig):
             value = getattr(self, name)
             if value is not None and not value >= 0.0:  # also refuses NaN
                 raise ValueError(f"{name} must be >= 0 (a noise std); got {value}")
+        if not 0.0 <= self.state_feedback_weight <= 1.0:  # also refuses NaN
+            raise ValueError(
+                f"state_feedback_weight must be in [0, 1] (a mix of measured and predicted states); got {self.state_feedback_weight}"
+            )
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
         if not self.temperature > 0.0:  # also refuses NaN

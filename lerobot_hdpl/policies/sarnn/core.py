@@ -260,8 +260,12 @@ class SarnnCore(nn.Module):
         return torch.stack(outs).sum() if reduce_sum else torch.cat(outs)
 
     # --- training: whole sequences ---------------------------------------------------------------
-    def rollout(self, images: dict[str, Tensor], state01: Tensor) -> dict:
+    def rollout(self, images: dict[str, Tensor], state01: Tensor, state_feedback: float = 0.0) -> dict:
         """Run a sequence from the zero state: images[side] (B, T, 3, H, W), state01 (B, T, S) in [0, 1].
+
+        With `state_feedback` f > 0, the state each step after the first reads is (1 - f) times
+        `state01` plus f times the state the model predicted for it at the step before, gradients
+        through both (see the config's `state_feedback_weight`).
 
         Returns {"points": {side: encoded points (B, T, k, 2)}, "outs": {side: (next state, action,
         next points) each (B, T, ...)}, "hidden": {side: (B, T, hidden)}}. Encoders run on all frames at
@@ -275,17 +279,41 @@ class SarnnCore(nn.Module):
         }
         with self._no_autocast(device):
             state_sides = self._split_state(state01)
-            x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
-            proj = self.project_inputs(x["left"], x["right"])
             st = self.initial_state(b, device)
-            hs = {s: [] for s in SIDES}
-            for step in range(t):
-                h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
-                hs["left"].append(h_l)
-                hs["right"].append(h_r)
-            hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
-            outs = {s: self.heads[s](hidden[s]) for s in SIDES}
+            if state_feedback > 0.0:
+                hidden, outs = self._recur_on_own_states(enc_points, state_sides, st, state_feedback)
+            else:
+                x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
+                proj = self.project_inputs(x["left"], x["right"])  # every step at once: no input depends on an output
+                hs = {s: [] for s in SIDES}
+                for step in range(t):
+                    h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
+                    hs["left"].append(h_l)
+                    hs["right"].append(h_r)
+                hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
+                outs = {s: self.heads[s](hidden[s]) for s in SIDES}
         return {"points": enc_points, "outs": outs, "hidden": hidden}
+
+    def _recur_on_own_states(self, enc_points, state_sides, st, feedback: float):
+        """The recurrence of `rollout` with `feedback` of each step's state input taken from the
+        model's own prediction: the heads run inside the loop, since step t + 1's input needs step t's."""
+        hs = {s: [] for s in SIDES}
+        outs_per_step = {s: [] for s in SIDES}
+        predicted = None
+        for step in range(state_sides["left"].shape[1]):
+            side_state = {s: state_sides[s][:, step] for s in SIDES}
+            if predicted is not None:
+                side_state = {s: (1.0 - feedback) * side_state[s] + feedback * predicted[s] for s in SIDES}
+            x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
+            h_l, h_r, st, _ = self.recurrent_step(self.project_inputs(x["left"], x["right"]), st)
+            step_outs = {"left": self.heads["left"](h_l), "right": self.heads["right"](h_r)}
+            predicted = {s: step_outs[s][0] for s in SIDES}
+            for s, h in (("left", h_l), ("right", h_r)):
+                hs[s].append(h)
+                outs_per_step[s].append(step_outs[s])
+        hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
+        outs = {s: tuple(torch.stack(parts, dim=1) for parts in zip(*outs_per_step[s])) for s in SIDES}
+        return hidden, outs
 
     def forward_sequence(
         self,
@@ -318,7 +346,7 @@ class SarnnCore(nn.Module):
                 s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()
             }
 
-        roll = self.rollout(noisy_images, noisy_state)
+        roll = self.rollout(noisy_images, noisy_state, cfg.state_feedback_weight if self.training else 0.0)
         enc_points, outs = roll["points"], roll["outs"]
 
         with self._no_autocast(device):
