@@ -115,3 +115,4 @@ def test_box_positions_come_from_the_dataset_protocol(tmp_path):
     # TOMM's table positions: right of centre (-y), centre, left of centre.
     np.testing.assert_allclose(box_sideways_m(tmp_path, [2, 0, 1]), [0.05, -0.05, 0.0])
     assert box_sideways_m(tmp_path / "elsewhere", [0]) is None
+    assert box_sideways_m(tmp_path, [0, 1, 3]) is None  # episode 3 was recorded after collect: no condition

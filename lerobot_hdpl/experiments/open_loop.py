@@ -106,7 +106,8 @@ def mean_errors(episodes: list[dict[str, object]]) -> dict[str, object]:
 
 def box_sideways_m(dataset_root: Path, episodes: list[int]) -> np.ndarray | None:
     """Each episode's box centre y (m; the robot's right is -y) at its condition's table position, from
-    the dataset's protocol (nominal: without the reset's few-mm jitter); None without a protocol."""
+    the dataset's protocol (nominal: without the reset's few-mm jitter); None without a protocol or
+    when one of `episodes` is not in it (recorded later, by `lerobot-record`, with no condition)."""
     from lerobot_hdpl.envs.registry import robot_class
 
     path = Path(dataset_root) / "meta" / PROTOCOL_FILE
@@ -114,6 +115,8 @@ def box_sideways_m(dataset_root: Path, episodes: list[int]) -> np.ndarray | None
         return None
     protocol = json.loads(path.read_text())
     by_index = {e["episode_index"]: e["condition"] for e in protocol["episodes"]}
+    if any(e not in by_index for e in episodes):
+        return None
     tasks = robot_class(protocol["robot"]).conditions.values()
     positions = {(c.object, c.position_index): c.position[1] for task in tasks for c in task}
     return np.array([positions[by_index[e]["object"], by_index[e]["position_index"]] for e in episodes])
@@ -271,7 +274,8 @@ def run(args: argparse.Namespace) -> int:
                   f"(recorded {gains['recorded_departure_gain'][t]:.2f})")
     else:
         print("[open-loop] box_following: fewer than 3 episodes, the box at one table position, or no "
-              f"{PROTOCOL_FILE} in the dataset; give --episodes at several positions to compare them")
+              f"{PROTOCOL_FILE} in the dataset listing every episode asked for; give --episodes recorded by "
+              "`lerobot-hdpl collect` at several positions to compare them")
     (args.out / "open_loop.json").write_text(json.dumps(result, indent=2))
     for side in SIDES:
         scalars = ", ".join(f"{k} {v:.4f}" for k, v in mean[side].items() if isinstance(v, float))
