@@ -341,12 +341,25 @@ def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
     return {"measured_input_weight": args.measured_input_weight}
 
 
+def check_sarnn_overrides(budget: Budget) -> None:
+    """Refuse SARNN settings the policy config would refuse (a negative noise, a feedback weight
+    outside [0, 1], ...) before anything is recorded or trained, with the config's own message."""
+    from lerobot_hdpl.policies import HierarchicalSarnnConfig
+
+    asked = {field: getattr(budget, field) for field in SARNN_FIELD_OVERRIDES if getattr(budget, field) is not None}
+    try:
+        HierarchicalSarnnConfig(device="cpu", **asked)
+    except ValueError as error:
+        raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     budget = BUDGETS[args.budget or ("quick" if args.quick else "full")]
     budget = dataclasses.replace(budget, steps=args.steps or budget.steps, trials=args.trials or budget.trials,
                                  baseline_steps=args.baseline_steps or budget.baseline_steps,
                                  **{field: getattr(args, field) for field in SARNN_FIELD_OVERRIDES
                                     if getattr(args, field) is not None})
+    check_sarnn_overrides(budget)
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
