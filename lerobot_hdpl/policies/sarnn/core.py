@@ -100,10 +100,13 @@ class SideHeads(nn.Module):
         self.action = nn.Linear(hidden, action_dim)
         self.points = nn.Linear(hidden, 2 * k)
 
+    def next_state(self, h: Tensor) -> Tensor:
+        """The next-state readout alone (what a training step fed its own states needs inside the loop)."""
+        return F.leaky_relu(self.state(h), LEAKY_SLOPE)
+
     def forward(self, h: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-        act = lambda x: F.leaky_relu(x, LEAKY_SLOPE)  # noqa: E731
-        pts = act(self.points(h))
-        return act(self.state(h)), act(self.action(h)), pts.reshape(*pts.shape[:-1], self.k, 2)
+        pts = F.leaky_relu(self.points(h), LEAKY_SLOPE)
+        return self.next_state(h), F.leaky_relu(self.action(h), LEAKY_SLOPE), pts.reshape(*pts.shape[:-1], self.k, 2)
 
 
 class SarnnCore(nn.Module):
@@ -296,9 +299,9 @@ class SarnnCore(nn.Module):
 
     def _recur_on_own_states(self, enc_points, state_sides, st, feedback: float):
         """The recurrence of `rollout` with `feedback` of each step's state input taken from the
-        model's own prediction: the heads run inside the loop, since step t + 1's input needs step t's."""
+        model's own prediction: inputs are projected and the next state read out step by step, since
+        step t + 1's input needs step t's; the heads then run on all steps at once, as without."""
         hs = {s: [] for s in SIDES}
-        outs_per_step = {s: [] for s in SIDES}
         predicted = None
         for step in range(state_sides["left"].shape[1]):
             side_state = {s: state_sides[s][:, step] for s in SIDES}
@@ -306,14 +309,11 @@ class SarnnCore(nn.Module):
                 side_state = {s: (1.0 - feedback) * side_state[s] + feedback * predicted[s] for s in SIDES}
             x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
             h_l, h_r, st, _ = self.recurrent_step(self.project_inputs(x["left"], x["right"]), st)
-            step_outs = {"left": self.heads["left"](h_l), "right": self.heads["right"](h_r)}
-            predicted = {s: step_outs[s][0] for s in SIDES}
-            for s, h in (("left", h_l), ("right", h_r)):
-                hs[s].append(h)
-                outs_per_step[s].append(step_outs[s])
+            predicted = {"left": self.heads["left"].next_state(h_l), "right": self.heads["right"].next_state(h_r)}
+            hs["left"].append(h_l)
+            hs["right"].append(h_r)
         hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
-        outs = {s: tuple(torch.stack(parts, dim=1) for parts in zip(*outs_per_step[s])) for s in SIDES}
-        return hidden, outs
+        return hidden, {s: self.heads[s](hidden[s]) for s in SIDES}
 
     def forward_sequence(
         self,
