@@ -134,7 +134,8 @@ class SarnnConfigBase(PreTrainedConfig):
     # Teacher-forced, the measured hand already follows the box, so a command that follows it comes
     # free and the model's own steps may pull back to the mean path (docs/investigations.md, "Open
     # loop, by box position"); closed loop, those steps add up. Fed its own predicted states, the
-    # training loss sees that drift (scheduled sampling, Bengio et al. 2015, as a fixed mix).
+    # training loss sees that drift (scheduled sampling, Bengio et al. 2015, as a fixed mix). At 0.5
+    # on TOMM (blind points, seed 1000) the pull back stayed and the arms stayed home closed loop.
     state_feedback_weight: float = 0.0
 
     sequence_length: int = 180
