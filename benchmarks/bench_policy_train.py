@@ -11,7 +11,8 @@ full batch in its own child process, so that its peak RSS is its own. Variants:
   projections precomputed, only the recurrence sequential; convs in bf16 autocast or fp32.
 - `batched-bf16-no-checkpointing` (speed only): what the recomputation costs.
 - `batched-fp32-state-feedback` (not in the default list): `batched-fp32` trained on its own predicted
-  states (`state_feedback_weight=0.5`), whose LSTM input projections and heads run step by step.
+  states (`state_feedback_weight=0.5`), whose LSTM input projections and next-state readout run step
+  by step.
 - `per-step-fp32`: the same model trained the way the reference SARNN trains: for each time step the
   whole model (both encoders, LSTMs, heads, decoder) on that step's batch, fp32, NCHW, all activations
   kept for one backward at the end. It cannot hold 24 x 180 frames in 24 GB, so it runs on the same 24

@@ -167,7 +167,7 @@ def recipe_mismatches(pretrained: Path, recipe: dict[str, object]) -> list[str]:
         for part in key.split("."):
             value = value.get(part, _ABSENT) if isinstance(value, dict) else None
         if value is _ABSENT and key.startswith("policy."):
-            value = _policy_field_default(saved["policy"].get("type"), key.removeprefix("policy."))
+            value = _policy_field_default(saved.get("policy", {}).get("type"), key.removeprefix("policy."))
         if value != asked:
             found.append(f"{key} is {'absent' if value is _ABSENT else repr(value)}, asked {asked!r}")
     return found

@@ -283,37 +283,29 @@ class SarnnCore(nn.Module):
         with self._no_autocast(device):
             state_sides = self._split_state(state01)
             st = self.initial_state(b, device)
-            if state_feedback > 0.0:
-                hidden, outs = self._recur_on_own_states(enc_points, state_sides, st, state_feedback)
-            else:
+            if state_feedback == 0.0:  # teacher forcing: no input depends on an output, project every step at once
                 x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
-                proj = self.project_inputs(x["left"], x["right"])  # every step at once: no input depends on an output
-                hs = {s: [] for s in SIDES}
-                for step in range(t):
-                    h_l, h_r, st, _ = self.recurrent_step({k: v[:, step] for k, v in proj.items()}, st)
-                    hs["left"].append(h_l)
-                    hs["right"].append(h_r)
-                hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
-                outs = {s: self.heads[s](hidden[s]) for s in SIDES}
+                proj = self.project_inputs(x["left"], x["right"])
+            hs = {s: [] for s in SIDES}
+            predicted = None
+            for step in range(t):
+                if state_feedback == 0.0:
+                    proj_t = {k: v[:, step] for k, v in proj.items()}
+                else:  # step t + 1's input needs step t's predicted state: project step by step
+                    side_state = {s: state_sides[s][:, step] for s in SIDES}
+                    if predicted is not None:
+                        side_state = {s: (1.0 - state_feedback) * side_state[s] + state_feedback * predicted[s]
+                                      for s in SIDES}
+                    x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
+                    proj_t = self.project_inputs(x["left"], x["right"])
+                h_l, h_r, st, _ = self.recurrent_step(proj_t, st)
+                if state_feedback != 0.0:
+                    predicted = {"left": self.heads["left"].next_state(h_l), "right": self.heads["right"].next_state(h_r)}
+                hs["left"].append(h_l)
+                hs["right"].append(h_r)
+            hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
+            outs = {s: self.heads[s](hidden[s]) for s in SIDES}
         return {"points": enc_points, "outs": outs, "hidden": hidden}
-
-    def _recur_on_own_states(self, enc_points, state_sides, st, feedback: float):
-        """The recurrence of `rollout` with `feedback` of each step's state input taken from the
-        model's own prediction: inputs are projected and the next state read out step by step, since
-        step t + 1's input needs step t's; the heads then run on all steps at once, as without."""
-        hs = {s: [] for s in SIDES}
-        predicted = None
-        for step in range(state_sides["left"].shape[1]):
-            side_state = {s: state_sides[s][:, step] for s in SIDES}
-            if predicted is not None:
-                side_state = {s: (1.0 - feedback) * side_state[s] + feedback * predicted[s] for s in SIDES}
-            x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
-            h_l, h_r, st, _ = self.recurrent_step(self.project_inputs(x["left"], x["right"]), st)
-            predicted = {"left": self.heads["left"].next_state(h_l), "right": self.heads["right"].next_state(h_r)}
-            hs["left"].append(h_l)
-            hs["right"].append(h_r)
-        hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
-        return hidden, {s: self.heads[s](hidden[s]) for s in SIDES}
 
     def forward_sequence(
         self,
