@@ -100,8 +100,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "refused: give it its own --out")
     parser.add_argument("--temperature-anneal-from", type=float, default=None,
                         help="train both SARNN policies at this spatial-softmax temperature for the first "
-                             f"{ANNEAL_HOLD_FRACTION:.0%} of the steps, then anneal it geometrically to --temperature over the next "
-                             f"{ANNEAL_FRACTION:.0%} (default: no anneal, the reference); a folder trained otherwise is refused")
+                             f"{ANNEAL_HOLD_FRACTION:.0%}% of the steps, then anneal it geometrically to --temperature over the next "
+                             f"{ANNEAL_FRACTION:.0%}% (default: no anneal, the reference); a folder trained otherwise is refused")
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "

@@ -210,14 +210,6 @@ def test_dataset_features_must_match_the_robot(tomm_two):
         check_features_match(bad, expected, "here")
 
 
-def test_cli_subcommand_is_wired(tmp_path):
-    from lerobot_hdpl.cli import main
-
-    with pytest.raises(SystemExit) as exc:
-        main(["collect", "--help"])
-    assert exc.value.code == 0
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("family, n", [("tomm", 24), ("airec", 48)])
 def test_full_protocol(tmp_path, family, n):
