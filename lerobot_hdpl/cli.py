@@ -10,6 +10,10 @@ import argparse
 import importlib
 import sys
 
+# What `lerobot-hdpl --help` says first; the module docstring above is for readers of this file.
+DESCRIPTION = ("Hierarchical Deep Predictive Learning for LeRobot: what LeRobot's own commands (lerobot-train, "
+               "lerobot-eval, lerobot-record, lerobot-replay, lerobot-rollout) do not cover.")
+
 # subcommand -> (module, help). The module provides add_arguments(parser) and run(args) -> int.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("lerobot_hdpl.demo", "short end-to-end demo: scripted episodes, then collect -> train -> eval"),
@@ -24,8 +28,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 def main(argv: list[str] | None = None) -> int:
     import lerobot_hdpl  # noqa: F401  (headless rendering choice and registrations)
 
-    parser = argparse.ArgumentParser(prog="lerobot-hdpl", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog="lerobot-hdpl", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (module_name, help_text) in SUBCOMMANDS.items():
         module = importlib.import_module(module_name)

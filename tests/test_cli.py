@@ -8,7 +8,17 @@ from __future__ import annotations
 
 import pytest
 
-from lerobot_hdpl.cli import SUBCOMMANDS, main
+from lerobot_hdpl.cli import DESCRIPTION, SUBCOMMANDS, main
+
+
+def test_top_level_help_lists_every_subcommand(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert DESCRIPTION in out
+    for command, (_, help_text) in SUBCOMMANDS.items():
+        assert f"{command} {help_text}" in out
 
 
 @pytest.mark.parametrize("command", sorted(SUBCOMMANDS))
