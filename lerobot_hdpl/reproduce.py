@@ -94,6 +94,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --ease-grip: how far inside the box faces the demonstrator's hands relax to "
                              "(`lerobot-hdpl collect --eased-grip-depth-mm`; default 3; negative: clear of the faces); "
                              "a folder recorded with another depth is refused")
+    parser.add_argument("--guarded-close", action="store_true",
+                        help="TOMM: record a demonstrator that reaches a pre-grasp pose fixed on the table and closes "
+                             "each hand until its palm meets the box (`lerobot-hdpl collect --guarded-close`); a folder "
+                             "recorded without it is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -161,7 +165,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
               command_noise: float = 0.0, ease_grip: bool = False,
-              eased_grip_depth_mm: float | None = None) -> list[ConditionResult]:
+              eased_grip_depth_mm: float | None = None, guarded_close: bool = False) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -170,7 +174,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     default evaluations of the same checkpoints. `command_noise` > 0 records the demonstrations
     with DART noise (`lerobot-hdpl collect --command-noise`); `ease_grip` records them with the
     demonstrator relaxing its squeeze before it lets go (`lerobot-hdpl collect --ease-grip`), to
-    `eased_grip_depth_mm` inside the box faces where given (`--eased-grip-depth-mm`).
+    `eased_grip_depth_mm` inside the box faces where given (`--eased-grip-depth-mm`); `guarded_close`
+    with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -197,7 +202,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes),
                 *(["--command-noise", str(command_noise)] if command_noise else []),
                 *(["--ease-grip"] if ease_grip else []),
-                *(["--eased-grip-depth-mm", str(eased_grip_depth_mm)] if eased_grip_depth_mm is not None else [])],
+                *(["--eased-grip-depth-mm", str(eased_grip_depth_mm)] if eased_grip_depth_mm is not None else []),
+                *(["--guarded-close"] if guarded_close else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -288,6 +294,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     (out / "run.json").write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
                                               "command_noise": command_noise, "ease_grip": ease_grip,
                                               "eased_grip_depth_mm": eased_grip_depth_mm,
+                                              "guarded_close": guarded_close,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -364,7 +371,8 @@ def run(args: argparse.Namespace) -> int:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
                   sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
-                  ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm)
+                  ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
+                  guarded_close=args.guarded_close)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

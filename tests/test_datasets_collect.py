@@ -345,6 +345,19 @@ def test_ease_grip_is_recorded_and_a_resume_without_it_is_refused(tmp_path, caps
     assert json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"] == record["episodes"]
 
 
+def test_guarded_close_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys):
+    root = tmp_path / "guarded"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
+    assert collect.run(_args(*common, "--episodes", "1", "--guarded-close")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["guarded_close"] is True and record["episodes"][0]["outcome"] == "success"
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "guarded_close: folder has True, this command asks for False" in capsys.readouterr().err
+    assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "a"), "--guarded-close")) == 2
+    assert "--guarded-close: only TOMM" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
+
+
 def test_an_eased_grip_depth_is_recorded_and_checked(tmp_path, capsys):
     from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M
 

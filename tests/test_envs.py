@@ -428,3 +428,47 @@ def test_an_eased_grip_clear_of_the_faces_leaves_no_touch_before_the_hands_open(
 def test_a_bad_eased_grip_depth_is_refused_by_name(kwargs, match):
     with pytest.raises(ValueError, match=f"eased_grip_depth_m.*{match}"):
         TommBoxLiftEnv(task="box_26cm", **kwargs)
+
+
+def test_the_guarded_close_reaches_the_same_pose_for_every_box_and_stops_at_the_touch():
+    """`guarded_close`: with the same seed, the demonstrator's commands up to its close are the same
+    for a narrow box right of centre and a wide one left of it; each hand then closes at a steady
+    speed and stops where its palm meets the face (proximity ~0, no squeeze yet), and it succeeds."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    runs = {}
+    for task, position in (("box_22cm", 0), ("box_32cm", 2)):
+        env = TommBoxLiftEnv(task=task, guarded_close=True, render_mode=None)
+        ep = run_expert_episode(env, seed=4, options={"condition_index": position})
+        assert ep.outcome == "success" and env.condition.position_index == position
+        states = np.asarray(ep.states)
+        for k, traj in enumerate(env.expert.trajectories):
+            close, touch = int(np.ceil(traj.steps[4])), int(traj.steps[5])
+            step = np.diff(np.asarray([traj(t) for t in range(close, touch)]), axis=0)
+            np.testing.assert_allclose(step, np.broadcast_to(step[0], step.shape), atol=1e-9)  # a steady close
+            prox, force = states[touch + 2, 5 * k + 4], states[touch + 2, 5 * k + 3]
+            assert prox < 0.004 and force < 2.0, (task, k, prox, force)  # at the face, not pressing
+            assert states[close, 5 * k + 4] > 0.03  # and well away from it when the close began
+        runs[task] = (np.asarray(ep.actions), min(int(t.steps[4]) for t in env.expert.trajectories))
+        env.close()
+    (narrow, close_narrow), (wide, close_wide) = runs["box_22cm"], runs["box_32cm"]
+    assert close_narrow == close_wide
+    np.testing.assert_array_equal(narrow[:close_narrow], wide[:close_wide])
+    assert np.abs(narrow[close_narrow + 10] - wide[close_wide + 10]).max() > 0.01  # the close finds each box
+
+
+def test_guarded_close_is_refused_where_the_demonstrator_has_none():
+    with pytest.raises(ValueError, match="guarded_close.*airec"):
+        ENVS["airec"](task="cardboard", guarded_close=True, render_mode=None)
+
+
+def test_a_linear_keyframe_segment_keeps_a_steady_speed_and_a_bad_one_is_refused():
+    from lerobot_hdpl.envs.expert import KeyframeTrajectory
+
+    points = [np.zeros(1), np.ones(1), np.full(1, 3.0)]
+    smooth = KeyframeTrajectory([0, 10, 20], points)
+    steady = KeyframeTrajectory([0, 10, 20], points, linear_segments=(1,))
+    np.testing.assert_allclose([steady(t)[0] for t in range(10, 21)], np.linspace(1.0, 3.0, 11))
+    assert smooth(11)[0] < steady(11)[0] and smooth(5)[0] == steady(5)[0]  # minimum jerk starts slow
+    with pytest.raises(ValueError, match="linear segments must be in 0..1"):
+        KeyframeTrajectory([0, 10, 20], points, linear_segments=(2,))

@@ -192,6 +192,16 @@ def test_the_demonstrator_eases_as_deep_as_the_policy_training_demonstrations(tm
     assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is None
 
 
+def test_the_demonstrator_closes_by_touch_where_the_policy_training_demonstrations_did(tmp_path):
+    from lerobot_hdpl.experiments.handover import trained_guarded_close
+
+    _collect_record(tmp_path / "guarded", ease_grip=True, guarded_close=True)
+    _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the setting existed
+    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "a", str(tmp_path / "guarded"))) is True
+    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "old"))) is False
+    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is False
+
+
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):
     """lerobot-train ran in `run/` with relative --dataset.root and --output_dir; handover runs elsewhere."""
     from lerobot_hdpl.experiments.handover import trained_on_eased_grip

@@ -544,7 +544,8 @@ def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(t
     monkeypatch.setattr(reproduce, "run_logged", fake_run_logged)
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
-    for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"], ["--ease-grip", "--eased-grip-depth-mm", "-5"]):
+    for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"], ["--ease-grip", "--eased-grip-depth-mm", "-5"],
+                  ["--guarded-close"]):
         with pytest.raises(Recorded):
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
     assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
@@ -552,3 +553,4 @@ def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(t
     assert commands[1][commands[1].index("--command-noise") + 1] == "0.03"
     assert "--ease-grip" in commands[2] and "--command-noise" not in commands[2]
     assert "--eased-grip-depth-mm" not in commands[2] and commands[3][-3:] == ["--ease-grip", "--eased-grip-depth-mm", "-5.0"]
+    assert "--guarded-close" not in sum(commands[:4], []) and commands[4][-1] == "--guarded-close"

@@ -24,6 +24,10 @@ command plus a slowly wandering offset (`envs.expert.CommandNoise`), and the fra
 clean command, so the data shows states off the plain demonstrations with the command that leads
 back. A demonstration the noise makes fail is retried like any other.
 
+`--guarded-close` (TOMM) records a demonstrator that reaches a pre-grasp pose fixed on the table,
+whatever box stands where, and closes each hand at a steady speed until its palm meets the face
+(`BoxLiftEnv.guarded_close`): the close ends at the touch the palm senses, not at a time.
+
 An interrupted run keeps every finished episode: on Ctrl-C, SIGTERM or an error the episode
 in progress is dropped and the dataset finalized, so stock `LeRobotDataset` reads it at once,
 and running the same command again resumes after the last finished episode. Against a hard
@@ -54,7 +58,7 @@ FPS = 10
 RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
-RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003}
+RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -141,6 +145,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--eased-grip-depth-mm", type=float, default=None,
                         help="with --ease-grip: how far inside the box faces the hands relax to before letting go "
                              "(default 3, about 1.5 N on TOMM; negative: clear of the faces, no touch)")
+    parser.add_argument("--guarded-close", action="store_true",
+                        help="TOMM: the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
+                             "its position, and closes each hand until its palm meets the face, so that the close ends "
+                             "at a touch the palm senses (default: it reaches the box's faces from their true pose)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -295,7 +303,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
                 "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
-                "ease_grip": args.ease_grip, "eased_grip_depth_m": eased_grip_depth_m(args)}
+                "ease_grip": args.ease_grip, "eased_grip_depth_m": eased_grip_depth_m(args),
+                "guarded_close": args.guarded_close}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -410,6 +419,8 @@ def collect(args) -> int:
             checked_eased_grip_depth(asked_eased_grip_depth_m, ease_grip=True)
         except ValueError as exc:
             raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
+    if args.guarded_close and args.robot != "tomm":
+        raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -421,7 +432,8 @@ def collect(args) -> int:
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
                                                   ease_grip=args.ease_grip,
-                                                  eased_grip_depth_m=asked_eased_grip_depth_m))
+                                                  eased_grip_depth_m=asked_eased_grip_depth_m,
+                                                  guarded_close=args.guarded_close))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

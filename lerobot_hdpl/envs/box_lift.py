@@ -108,6 +108,7 @@ class BoxLiftEnv(gym.Env):
         ease_grip: bool = False,
         squeeze_depth_m: tuple[float, float] | None = None,
         eased_grip_depth_m: float | None = None,
+        guarded_close: bool = False,
         **box_overrides,
     ):
         super().__init__()
@@ -132,6 +133,11 @@ class BoxLiftEnv(gym.Env):
         self.squeeze_depth_m = checked_squeeze_depth(squeeze_depth_m)
         # With ease_grip: how far inside the faces the hands relax to (None: `EASED_GRIP_DEPTH_M`).
         self.eased_grip_depth_m = checked_eased_grip_depth(eased_grip_depth_m, self.ease_grip)
+        # The demonstrator reaches a pre-grasp pose fixed on the table and closes each hand until its
+        # palm meets the box (TOMM only): the close ends at the touch a policy senses, not at a time.
+        if guarded_close and not robot_cls.supports_guarded_close:
+            raise ValueError(f"guarded_close: the {robot_cls.name} demonstrator has no guarded close (TOMM only)")
+        self.guarded_close = bool(guarded_close)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -147,6 +147,8 @@ class SimRobot(abc.ABC):
     conditions: ClassVar[dict[str, tuple[BoxCondition, ...]]]
     """Task name (`--env.task`) -> the conditions it covers, in cycling order."""
     default_task: ClassVar[str] = "taught"
+    supports_guarded_close: ClassVar[bool] = False
+    """Whether its demonstrator can close by touch (`BoxLiftEnv.guarded_close`)."""
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model

@@ -16,15 +16,22 @@ def minimum_jerk(s: np.ndarray | float) -> np.ndarray | float:
 
 
 class KeyframeTrajectory:
-    """Piecewise minimum-jerk trajectory through (step, value) keyframes; held after the last one."""
+    """Piecewise minimum-jerk trajectory through (step, value) keyframes; held after the last one.
 
-    def __init__(self, steps: list[float], values: list[np.ndarray]):
+    `linear_segments`: indices k of the segments (keyframe k to k + 1) crossed at a constant speed
+    instead, such as a guarded move that stops where the hand meets a surface.
+    """
+
+    def __init__(self, steps: list[float], values: list[np.ndarray], linear_segments: tuple[int, ...] = ()):
         if len(steps) != len(values) or not steps:
             raise ValueError("need as many keyframe values as steps, at least one")
         if any(b < a for a, b in zip(steps, steps[1:], strict=False)):
             raise ValueError(f"keyframe steps must not decrease: {steps}")
+        if any(not 0 <= k < len(steps) - 1 for k in linear_segments):
+            raise ValueError(f"linear segments must be in 0..{len(steps) - 2}, got {linear_segments}")
         self.steps = np.asarray(steps, dtype=np.float64)
         self.values = np.stack([np.asarray(v, dtype=np.float64) for v in values])
+        self.linear_segments = frozenset(linear_segments)
 
     def __call__(self, step: float) -> np.ndarray:
         if step <= self.steps[0]:
@@ -35,7 +42,8 @@ class KeyframeTrajectory:
         t0, t1 = self.steps[k], self.steps[k + 1]
         if t1 <= t0:
             return self.values[k + 1].copy()
-        alpha = minimum_jerk((step - t0) / (t1 - t0))
+        s = (step - t0) / (t1 - t0)
+        alpha = s if k in self.linear_segments else minimum_jerk(s)
         return self.values[k] + (self.values[k + 1] - self.values[k]) * alpha
 
     @property

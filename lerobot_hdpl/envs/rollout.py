@@ -86,11 +86,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="std of the slowly wandering offset (expert.CommandNoise) added to every expert command: "
                              "what `lerobot-hdpl collect --command-noise` sends for DART")
+    parser.add_argument("--guarded-close", action="store_true",
+                        help="TOMM: the demonstrator closes each hand by touch from a fixed pre-grasp pose "
+                             "(`lerobot-hdpl collect --guarded-close`)")
+    parser.add_argument("--ease-grip", action="store_true",
+                        help="the demonstrator relaxes its squeeze before letting go (`lerobot-hdpl collect --ease-grip`)")
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
-        env = cls(task=task)
+        env = cls(task=task, guarded_close=args.guarded_close, ease_grip=args.ease_grip)
         counts = expert_outcomes(env, range(args.seeds), jitter_std=args.jitter_std,
                                  command_noise=args.command_noise)
         env.close()

@@ -118,6 +118,7 @@ class TommRobot(SimRobot):
     hand_sites = ("left_hand_point", "right_hand_point")
     task_description = "Lift the cardboard box with both hands, hold it, and put it back where it was."
     conditions = TOMM_CONDITIONS
+    supports_guarded_close = True
 
     def __init__(self, model: mujoco.MjModel):
         super().__init__(model)
@@ -202,7 +203,28 @@ class TommExpert(Expert):
     TREMOR_CORRELATION = 0.8
     """Hand tremor of a teleoperator: AR(1) noise per coordinate, std TREMOR_STD_M, step correlation."""
 
+    GUARDED_PRE_GRASP_HALF_GAP_M = (0.26, 0.28)
+    """With `guarded_close`: each hand waits this far from the table's midline before it closes,
+    clear of the outer face of every box at every position (32 cm 5 cm off centre: 21 cm)."""
+    GUARDED_PRE_GRASP_X_M = 0.57
+    """With `guarded_close`: the hands' fore-aft position, the middle of the boxes' (0.54-0.60 m),
+    where the palms meet the 20 cm deep side faces at every position."""
+    GUARDED_CLOSE_SPEED_M = (0.008, 0.012)
+    """With `guarded_close`: each hand's closing speed per control step, one draw per episode."""
+
     def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
+        if env.guarded_close:
+            self._plan_guarded_close(env, rng)
+        else:
+            self._plan(env, rng)
+        rho = self.TREMOR_CORRELATION
+        noise = rng.normal(0.0, self.TREMOR_STD_M * np.sqrt(1 - rho**2), (EPISODE_STEPS + 2, 6))
+        for t in range(1, len(noise)):
+            noise[t] += rho * noise[t - 1]
+        noise[0] = 0.0
+        self.tremor = noise
+
+    def _plan(self, env: BoxLiftEnv, rng: np.random.Generator) -> None:
         u = rng.uniform
         c = env.condition
         box = env.box_start_pos
@@ -249,12 +271,74 @@ class TommExpert(Expert):
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
         self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on
-        rho = self.TREMOR_CORRELATION
-        noise = rng.normal(0.0, self.TREMOR_STD_M * np.sqrt(1 - rho**2), (EPISODE_STEPS + 2, 6))
-        for t in range(1, len(noise)):
-            noise[t] += rho * noise[t - 1]
-        noise[0] = 0.0
-        self.tremor = noise
+        self.squeeze_depth_m = depth
+        self.lift_height_m = lift
+
+    def _plan_guarded_close(self, env: BoxLiftEnv, rng: np.random.Generator) -> None:
+        """A reach that does not depend on the box, then a guarded close (`BoxLiftEnv.guarded_close`).
+
+        Each hand goes to a pre-grasp pose fixed on the table (`GUARDED_PRE_GRASP_*`), then closes
+        along its palm normal at a steady speed and stops where its palm meets the box face: when
+        the proximity sensor reads zero, as a teleoperator closing by feel would. The first hand
+        there waits, touching, for the other; then both squeeze, lift, hold, put back and let go as
+        in `_plan`. Nothing before the touch depends on where the box stands or how wide it is, and
+        the close ends at the touch, not at a time, so a policy can learn it from the palm's
+        proximity and force.
+        """
+        u = rng.uniform
+        c = env.condition
+        box = env.box_start_pos
+        yaw = np.radians(c.yaw_deg)
+        lateral = np.array([-np.sin(yaw), np.cos(yaw), 0.0])  # box-local +y in the world
+        start = np.concatenate(env.robot.ik.forward(HOME_JOINTS))
+        grasp_z = box[2] + u(-0.015, 0.015)
+        x = self.GUARDED_PRE_GRASP_X_M + u(-0.02, 0.02)
+        depth = u(*(env.squeeze_depth_m or self.SQUEEZE_DEPTH_M))
+        lift = u(*self.LIFT_HEIGHT_M)
+        speed = u(*self.GUARDED_CLOSE_SPEED_M)
+        t_reach0 = u(3, 10)
+        plans = []  # per side: the poses and timing of its own reach and close
+        for k, sign in enumerate((1.0, -1.0)):  # left hand on the box's +y side, right on -y
+            out = sign * lateral
+            pre = np.array([x + u(-0.01, 0.01), 0.0, grasp_z]) + out * u(*self.GUARDED_PRE_GRASP_HALF_GAP_M)
+            face_point = box + out * c.width_m / 2.0
+            gap = float(np.dot(pre - face_point, out))  # along the palm normal, pre-grasp to the face
+            if gap <= 0:
+                raise ValueError(f"guarded close: the {SIDES[k]} pre-grasp pose is inside the box ({gap:+.3f} m)")
+            touch = pre - out * gap
+            home = start[3 * k : 3 * k + 3]
+            via = 0.5 * (home + pre) + np.array([0.0, 0.0, u(0.02, 0.08)])
+            t_start = t_reach0 + u(0, 4)
+            t_pre = t_start + u(20, 28)
+            t_close = t_pre + u(1, 3)
+            t_touch = t_close + gap / speed
+            plans.append((home, via, pre, touch, out, t_start, t_pre, t_close, t_touch))
+        t_contact = max(p[8] for p in plans) + u(2, 4)  # both palms on their faces, still
+        t_pressed = t_contact + u(3, 5)
+        t_squeezed = t_pressed + u(3, 6)
+        t_lifted = t_squeezed + u(15, 21)
+        t_hold = t_lifted + u(8, 14)
+        t_down = t_hold + u(15, 21)
+        t_settle = t_down + u(3, 6)
+        t_release = t_settle + u(8, 11)
+        t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
+        if t_release > EPISODE_STEPS - 4:
+            raise ValueError(f"guarded close: the plan lets go at step {t_release:.0f} of {EPISODE_STEPS}")
+        keyframes = []
+        for home, via, pre, touch, out, t_start, t_pre, t_close, t_touch in plans:
+            squeeze = touch - out * depth
+            lifted = squeeze + np.array([0.0, 0.0, lift])
+            down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+            eased = down + out * (depth - env.eased_grip_depth_m) if env.ease_grip else down
+            released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+            steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, t_close, t_touch, t_contact, t_pressed]
+            steps += [t_squeezed, t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
+            values = [home, home, via, pre, pre, touch, touch, squeeze]
+            values += [squeeze, lifted, lifted, down, eased, released, home]
+            keyframes.append(KeyframeTrajectory(steps, values, linear_segments=(4,)))  # 4: the close
+        self.trajectories = keyframes
+        self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
+                            "release": t_settle, "retract": t_release}
         self.squeeze_depth_m = depth
         self.lift_height_m = lift
 

@@ -157,6 +157,13 @@ def trained_eased_grip_depth(checkpoint: Path) -> float | None:
     return None if trained is None else recorded_setting(trained[1], "eased_grip_depth_m")
 
 
+def trained_guarded_close(checkpoint: Path) -> bool:
+    """Whether the policy's training demonstrator closed by touch (`collect --guarded-close`), so a
+    handover's demonstrator reaches and closes as they did; False where unknown."""
+    trained = trained_on_eased_grip(checkpoint)
+    return trained is not None and bool(recorded_setting(trained[1], "guarded_close"))
+
+
 def policy_driver(policy, preprocessor, postprocessor) -> Driver:
     """A checkpoint as a `Driver`, through LeRobot's observation conversion and its own processors."""
     from lerobot.envs.utils import preprocess_observation
@@ -250,8 +257,12 @@ def run(args: argparse.Namespace) -> int:
           f" ({why})", flush=True)
     squeeze_depth_m = None if args.squeeze_depth_mm is None else tuple(v / 1000 for v in args.squeeze_depth_mm)
     eased_grip_depth_m = trained_eased_grip_depth(args.policy) if ease_grip else None
+    guarded_close = trained_guarded_close(args.policy)
+    if guarded_close:
+        print("[handover] demonstrator: closes by touch from a fixed pre-grasp pose (as the policy's training "
+              "demonstrations, collect --guarded-close)", flush=True)
     env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip, squeeze_depth_m=squeeze_depth_m,
-                   eased_grip_depth_m=eased_grip_depth_m)
+                   eased_grip_depth_m=eased_grip_depth_m, guarded_close=guarded_close)
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -266,7 +277,7 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
-         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m,
+         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m, "guarded_close": guarded_close,
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)

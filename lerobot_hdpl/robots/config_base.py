@@ -29,6 +29,8 @@ class SimRobotConfig(RobotConfig):
             set-down box before letting go (the env's `ease_grip`; `lerobot-hdpl collect --ease-grip`).
         eased_grip_depth_m: with `ease_grip`, how far inside the box faces the hands relax to
             (negative: clear of them; None: `envs.expert.EASED_GRIP_DEPTH_M`, 3 mm).
+        guarded_close: the scripted demonstrator reaches a pre-grasp pose fixed on the table and
+            closes each hand until its palm meets the box (TOMM; `lerobot-hdpl collect --guarded-close`).
     """
 
     task: str = "taught"
@@ -39,6 +41,7 @@ class SimRobotConfig(RobotConfig):
     feature_suffix: str = ""
     ease_grip: bool = False
     eased_grip_depth_m: float | None = None
+    guarded_close: bool = False
 
 
 @dataclass
