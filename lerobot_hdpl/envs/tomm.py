@@ -224,13 +224,37 @@ class TommExpert(Expert):
         noise[0] = 0.0
         self.tremor = noise
 
+    @staticmethod
+    def _frame(env: BoxLiftEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The box's start position, its local +y in the world, and both hands' home positions."""
+        yaw = np.radians(env.condition.yaw_deg)
+        lateral = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
+        return env.box_start_pos, lateral, np.concatenate(env.robot.ik.forward(HOME_JOINTS))
+
+    @staticmethod
+    def _after_the_squeeze(t_squeezed: float, u) -> tuple[float, ...]:
+        """The steps the lift ends, the hold ends, the box is down, settled, let go and the hands home."""
+        t_lifted = t_squeezed + u(15, 21)
+        t_hold = t_lifted + u(8, 14)
+        t_down = t_hold + u(15, 21)
+        t_settle = t_down + u(3, 6)
+        t_release = t_settle + u(8, 11)
+        t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
+        return t_lifted, t_hold, t_down, t_settle, t_release, t_retract
+
+    def _lift_and_release(self, env: BoxLiftEnv, squeeze, pre, out, depth: float, lift: float) -> list[np.ndarray]:
+        """Lifted, held, down, eased (or down again) and released poses of one hand, from its squeeze."""
+        lifted = squeeze + np.array([0.0, 0.0, lift])
+        down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+        # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
+        eased = down + out * (depth - env.eased_grip_depth_m) if env.ease_grip else down
+        released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
+        return [lifted, lifted, down, eased, released]
+
     def _plan(self, env: BoxLiftEnv, rng: np.random.Generator) -> None:
         u = rng.uniform
         c = env.condition
-        box = env.box_start_pos
-        yaw = np.radians(c.yaw_deg)
-        lateral = np.array([-np.sin(yaw), np.cos(yaw), 0.0])  # box-local +y in the world
-        start = np.concatenate(env.robot.ik.forward(HOME_JOINTS))
+        box, lateral, start = self._frame(env)
         grasp_z = box[2] + u(-0.015, 0.015)
         fore_aft = u(-0.02, 0.02)
         depth = u(*(env.squeeze_depth_m or self.SQUEEZE_DEPTH_M))
@@ -250,24 +274,14 @@ class TommExpert(Expert):
             plans.append((home, via, pre, face, out, t_start, t_pre))
         t_contact = max(p[6] for p in plans) + u(8, 13)  # both palms arrive together-ish
         t_squeezed = t_contact + u(4, 8)
-        t_lifted = t_squeezed + u(15, 21)
-        t_hold = t_lifted + u(8, 14)
-        t_down = t_hold + u(15, 21)
-        t_settle = t_down + u(3, 6)
-        t_release = t_settle + u(8, 11)
-        t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
+        after = self._after_the_squeeze(t_squeezed, u)
         keyframes = []  # per side: one KeyframeTrajectory; lift, hold and put-down share their times
         for home, via, pre, face, out, t_start, t_pre in plans:
             squeeze = face - out * depth
-            lifted = squeeze + np.array([0.0, 0.0, lift])
-            down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
-            # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
-            eased = down + out * (depth - env.eased_grip_depth_m) if env.ease_grip else down
-            released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
             t_via = 0.5 * (t_start + t_pre)
-            steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed]
-            steps += [t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
-            values = [home, home, via, pre, squeeze, squeeze, lifted, lifted, down, eased, released, home]
+            steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, *after]
+            values = [home, home, via, pre, squeeze, squeeze, *self._lift_and_release(env, squeeze, pre, out, depth, lift),
+                      home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
         self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on
@@ -287,10 +301,7 @@ class TommExpert(Expert):
         """
         u = rng.uniform
         c = env.condition
-        box = env.box_start_pos
-        yaw = np.radians(c.yaw_deg)
-        lateral = np.array([-np.sin(yaw), np.cos(yaw), 0.0])  # box-local +y in the world
-        start = np.concatenate(env.robot.ik.forward(HOME_JOINTS))
+        box, lateral, start = self._frame(env)
         grasp_z = box[2] + u(-0.015, 0.015)
         x = self.GUARDED_PRE_GRASP_X_M + u(-0.02, 0.02)
         depth = u(*(env.squeeze_depth_m or self.SQUEEZE_DEPTH_M))
@@ -316,25 +327,17 @@ class TommExpert(Expert):
         t_contact = max(p[8] for p in plans) + u(2, 4)  # both palms on their faces, still
         t_pressed = t_contact + u(3, 5)
         t_squeezed = t_pressed + u(3, 6)
-        t_lifted = t_squeezed + u(15, 21)
-        t_hold = t_lifted + u(8, 14)
-        t_down = t_hold + u(15, 21)
-        t_settle = t_down + u(3, 6)
-        t_release = t_settle + u(8, 11)
-        t_retract = min(t_release + u(18, 26), EPISODE_STEPS - 2)
+        after = self._after_the_squeeze(t_squeezed, u)
+        t_lifted, t_hold, _, t_settle, t_release, _ = after
         if t_release > EPISODE_STEPS - 4:
             raise ValueError(f"guarded close: the plan lets go at step {t_release:.0f} of {EPISODE_STEPS}")
         keyframes = []
         for home, via, pre, touch, out, t_start, t_pre, t_close, t_touch in plans:
             squeeze = touch - out * depth
-            lifted = squeeze + np.array([0.0, 0.0, lift])
-            down = squeeze + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
-            eased = down + out * (depth - env.eased_grip_depth_m) if env.ease_grip else down
-            released = pre + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M])
-            steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, t_close, t_touch, t_contact, t_pressed]
-            steps += [t_squeezed, t_lifted, t_hold, t_down, t_settle, t_release, t_retract]
-            values = [home, home, via, pre, pre, touch, touch, squeeze]
-            values += [squeeze, lifted, lifted, down, eased, released, home]
+            steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, t_close, t_touch, t_contact, t_pressed,
+                     t_squeezed, *after]
+            values = [home, home, via, pre, pre, touch, touch, squeeze, squeeze,
+                      *self._lift_and_release(env, squeeze, pre, out, depth, lift), home]
             keyframes.append(KeyframeTrajectory(steps, values, linear_segments=(4,)))  # 4: the close
         self.trajectories = keyframes
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
