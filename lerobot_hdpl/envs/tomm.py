@@ -292,8 +292,9 @@ class TommExpert(Expert):
         """A reach that does not depend on the box, then a guarded close (`BoxLiftEnv.guarded_close`).
 
         Each hand goes to a pre-grasp pose fixed on the table (`GUARDED_PRE_GRASP_*`), then closes
-        along its palm normal at a steady speed and stops where its palm meets the box face: when
-        the proximity sensor reads zero, as a teleoperator closing by feel would. The first hand
+        along its palm normal at a steady speed and stops where its palm meets the box face, where
+        the proximity sensor reads zero, as a teleoperator closing by feel would (the stop is
+        planned from the box's true pose, which puts it exactly there). The first hand
         there waits, touching, for the other; then both squeeze, lift, hold, put back and let go as
         in `_plan`. Nothing before the touch depends on where the box stands or how wide it is, and
         the close ends at the touch, not at a time, so a policy can learn it from the palm's
