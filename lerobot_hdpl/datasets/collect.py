@@ -394,6 +394,7 @@ def collect(args) -> int:
 
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
+    from lerobot_hdpl.envs import ENVS
     from lerobot_hdpl.envs.box_lift import checked_eased_grip_depth
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
@@ -419,7 +420,8 @@ def collect(args) -> int:
             checked_eased_grip_depth(asked_eased_grip_depth_m, ease_grip=True)
         except ValueError as exc:
             raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
-    if args.guarded_close and args.robot != "tomm":
+    # asked of the robot, as the env asks, but before the sim starts: nothing is created
+    if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
