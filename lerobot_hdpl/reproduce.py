@@ -84,6 +84,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="train both SARNN policies on a mix of the measured state and their own prediction of it "
                              "from the step before, this share their own (default 0: teacher forcing, as the reference); "
                              "a folder trained otherwise is refused")
+    parser.add_argument("--action-offset-from-state", action="store_true", default=None,
+                        help="train both SARNN policies to read their commands out as offsets from the measured hand "
+                             "or joints (`--policy.action_offset_from_state=true`; default: the command itself, as the "
+                             "reference); a folder trained otherwise is refused")
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")

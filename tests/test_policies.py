@@ -480,6 +480,43 @@ def test_state_feedback_is_training_only_and_checked():
             make_config(state_feedback_weight=bad)
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_action_offset_from_state_commands_the_measured_hand_plus_the_readout(kind):
+    batch = sequence_batch(b=2, t=5)
+    policy = make_policy(kind, **FP32, input_noise_std=0.2, action_offset_from_state=True)
+    for head in policy.model.heads.values():  # readout zero: the command is where the hand is
+        torch.nn.init.zeros_(head.action.weight)
+        torch.nn.init.zeros_(head.action.bias)
+    held = torch.cat([batch["observation.state"][..., 0:3], batch["observation.state"][..., 5:8]], dim=-1)
+    policy.eval()
+    policy.reset()
+    for t in range(5):
+        torch.testing.assert_close(policy.select_action(step_batch(batch, t)), held[:, t], atol=1e-6, rtol=0)
+    # Training offsets the command from the clean state, so the input noise does not reach it.
+    policy.train()
+    torch.manual_seed(0)
+    _, info = policy.forward(batch)
+    clean_loss = ((to_unit_range(held) - to_unit_range(batch["action"])) ** 2).mean().item()
+    assert info["action_loss"] == pytest.approx(clean_loss, rel=1e-5)
+    # The learned scale and shift train with the rest; the readout's output is signed (no Leaky ReLU).
+    loss, _ = policy.forward(batch)
+    loss.backward()
+    head = policy.model.heads["left"]
+    assert head.state_to_command_scale.grad.abs().sum() > 0 and head.state_to_command_shift.grad.abs().sum() > 0
+    torch.nn.init.constant_(head.action.bias, -0.5)
+    policy.eval()
+    policy.reset()
+    torch.testing.assert_close(policy.select_action(step_batch(batch, 0))[:, :3], held[:, 0, :3] - 1.0, atol=1e-6, rtol=0)
+
+
+def test_action_offset_from_state_needs_a_state_entry_per_command_entry():
+    make_policy(action_offset_from_state=True)  # 5 state entries per side for 3 command entries
+    with pytest.raises(ValueError, match="action_offset_from_state.*left side has only 2"):
+        make_policy(action_offset_from_state=True, left_state_indices=[0, 1], right_state_indices=[5, 6, 7])
+    # The default reads the command out directly: the paper's model, with no extra parameters.
+    assert not any("state_to_command" in name for name, _ in make_policy(**FP32).named_parameters())
+
+
 def test_learning_rate_is_constant_by_default_and_decays_by_cosine_when_asked():
     assert make_config().get_scheduler_preset() is None  # the paper: constant Adam
     cfg = make_config(optimizer_lr=3e-3, scheduler_decay_steps=10, scheduler_final_lr_ratio=0.1)

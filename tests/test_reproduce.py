@@ -382,13 +382,19 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     reproduce.run(parser.parse_args(["--robot", "tomm", "--state-feedback-weight", "0.5"]))
     assert "--policy.state_feedback_weight=0.5" in reproduce.train_arguments("tomm", budgets[3])
     assert reproduce.sarnn_recipe("tomm", budgets[3])["policy.state_feedback_weight"] == 0.5
+    # Commands read out as offsets from the measured state: off by default (written out), on when asked.
+    assert "--policy.action_offset_from_state=false" in default_flags
+    reproduce.run(parser.parse_args(["--robot", "tomm", "--action-offset-from-state"]))
+    assert budgets[4].action_offset_from_state is True
+    assert "--policy.action_offset_from_state=true" in reproduce.train_arguments("tomm", budgets[4])
+    assert reproduce.sarnn_recipe("tomm", budgets[4])["policy.action_offset_from_state"] is True
     # Settings the policy config refuses stop the command before it records or trains anything.
     for flags, message in ((["--state-feedback-weight", "1.5"], r"state_feedback_weight must be in \[0, 1\].*1.5"),
                            (["--state-noise-std", "nan"], r"state_noise_std must be >= 0"),
                            (["--temperature", "0"], r"temperature must be > 0")):
         with pytest.raises(SystemExit, match=message):
             reproduce.run(parser.parse_args(["--robot", "tomm", *flags]))
-    assert len(budgets) == 4
+    assert len(budgets) == 5
 
 
 def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):

@@ -46,6 +46,7 @@ class SarnnConfigBase(PreTrainedConfig):
         right_state_indices: Entries of `observation.state` of the right side (None: the second half).
         left_action_indices: Entries of `action` the left side predicts (None: the first half).
         right_action_indices: Entries of `action` the right side predicts (None: the second half).
+        action_offset_from_state: Read each side's command out as an offset from that side's measured state (its first entries, one per command entry: TOMM hand xyz, AIREC joints), through a learned per-entry scale and shift (off: the readout is the command itself, the reference).
 
     SARNN (reference values of the EIPL SARNN):
         k_points: Attention points per image (k).
@@ -106,6 +107,12 @@ class SarnnConfigBase(PreTrainedConfig):
     right_state_indices: list[int] | None = None
     left_action_indices: list[int] | None = None
     right_action_indices: list[int] | None = None
+    # Taught on two widths at three positions, the absolute command of an untaught box's near hand
+    # lies outside every taught one (TOMM 22 cm off centre: 2 cm inside the narrowest taught
+    # squeeze) and the readout pulls it back to the taught range, so that hand lets go
+    # (docs/investigations.md, "Where the untaught box fails"). An offset from the measured hand
+    # is the same motion at every width and position. Off by default: the paper reads out the command.
+    action_offset_from_state: bool = False
 
     k_points: int = 5
     temperature: float = 1e-4
@@ -324,4 +331,12 @@ class SarnnConfigBase(PreTrainedConfig):
             if not left or not right:
                 raise ValueError(f"each side needs at least one {what} entry; got left={left}, right={right}")
             split[f"left_{what}"], split[f"right_{what}"] = left, right
+        if self.action_offset_from_state:
+            for side in ("left", "right"):
+                if len(split[f"{side}_state"]) < len(split[f"{side}_action"]):
+                    raise ValueError(
+                        f"action_offset_from_state reads the {side} commands as offsets from the first "
+                        f"{len(split[f'{side}_action'])} {side} state entries, but the {side} side has only "
+                        f"{len(split[f'{side}_state'])}"
+                    )
         return split

@@ -91,22 +91,37 @@ def masked_mse(pred: Tensor, target: Tensor, valid: Tensor) -> Tensor:
 
 class SideHeads(nn.Module):
     """One side's readouts from a hidden vector: next state, action (next motor command), next points.
-    Linear + Leaky ReLU as the reference SARNN's joint and point decoders."""
+    Linear + Leaky ReLU as the reference SARNN's joint and point decoders.
 
-    def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int):
+    With `offset_from_state`, the action is the measured state's first `action_dim` entries, through
+    a learned per-entry scale and shift (state and command have their own min-max ranges; it starts
+    as the identity), plus a linear readout of h: the motion, signed, so without the Leaky ReLU."""
+
+    def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int, offset_from_state: bool = False):
         super().__init__()
         self.k = k
         self.state = nn.Linear(hidden, state_dim)
         self.action = nn.Linear(hidden, action_dim)
         self.points = nn.Linear(hidden, 2 * k)
+        self.offset_from_state = offset_from_state
+        if offset_from_state:
+            self.state_to_command_scale = nn.Parameter(torch.ones(action_dim))
+            self.state_to_command_shift = nn.Parameter(torch.zeros(action_dim))
 
     def next_state(self, h: Tensor) -> Tensor:
         """The next-state readout alone (what a training step fed its own states needs inside the loop)."""
         return F.leaky_relu(self.state(h), LEAKY_SLOPE)
 
-    def forward(self, h: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+    def command(self, h: Tensor, measured_state: Tensor | None) -> Tensor:
+        """The action readout; `measured_state` (the side's state in [0, 1]) is needed with `offset_from_state`."""
+        if not self.offset_from_state:
+            return F.leaky_relu(self.action(h), LEAKY_SLOPE)
+        held = measured_state[..., : self.state_to_command_scale.numel()]
+        return self.action(h) + self.state_to_command_scale * held + self.state_to_command_shift
+
+    def forward(self, h: Tensor, measured_state: Tensor | None = None) -> tuple[Tensor, Tensor, Tensor]:
         pts = F.leaky_relu(self.points(h), LEAKY_SLOPE)
-        return self.next_state(h), F.leaky_relu(self.action(h), LEAKY_SLOPE), pts.reshape(*pts.shape[:-1], self.k, 2)
+        return self.next_state(h), self.command(h, measured_state), pts.reshape(*pts.shape[:-1], self.k, 2)
 
 
 class SarnnCore(nn.Module):
@@ -148,7 +163,8 @@ class SarnnCore(nn.Module):
         hidden = self.side_hidden_sizes
         self.heads = nn.ModuleDict(
             {
-                side: SideHeads(hidden[i], len(split[f"{side}_state"]), len(split[f"{side}_action"]), self.k)
+                side: SideHeads(hidden[i], len(split[f"{side}_state"]), len(split[f"{side}_action"]), self.k,
+                                offset_from_state=config.action_offset_from_state)
                 for i, side in enumerate(SIDES)
             }
         )
@@ -263,8 +279,13 @@ class SarnnCore(nn.Module):
         return torch.stack(outs).sum() if reduce_sum else torch.cat(outs)
 
     # --- training: whole sequences ---------------------------------------------------------------
-    def rollout(self, images: dict[str, Tensor], state01: Tensor, state_feedback: float = 0.0) -> dict:
+    def rollout(self, images: dict[str, Tensor], state01: Tensor, state_feedback: float = 0.0,
+                measured_state01: Tensor | None = None) -> dict:
         """Run a sequence from the zero state: images[side] (B, T, 3, H, W), state01 (B, T, S) in [0, 1].
+
+        `measured_state01` (default `state01`) is the state the commands are offsets from, with the
+        config's `action_offset_from_state`: training passes the clean state, which the hands are at,
+        so that the input noise does not reach the command through the offset.
 
         With `state_feedback` f > 0, the state each step after the first reads is (1 - f) times
         `state01` plus f times the state the model predicted for it at the step before, gradients
@@ -304,7 +325,8 @@ class SarnnCore(nn.Module):
                 hs["left"].append(h_l)
                 hs["right"].append(h_r)
             hidden = {s: torch.stack(hs[s], dim=1) for s in SIDES}
-            outs = {s: self.heads[s](hidden[s]) for s in SIDES}
+            measured = state_sides if measured_state01 is None else self._split_state(measured_state01)
+            outs = {s: self.heads[s](hidden[s], measured[s]) for s in SIDES}
         return {"points": enc_points, "outs": outs, "hidden": hidden}
 
     def forward_sequence(
@@ -338,7 +360,7 @@ class SarnnCore(nn.Module):
                 s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()
             }
 
-        roll = self.rollout(noisy_images, noisy_state, cfg.state_feedback_weight if self.training else 0.0)
+        roll = self.rollout(noisy_images, noisy_state, cfg.state_feedback_weight if self.training else 0.0, state01)
         enc_points, outs = roll["points"], roll["outs"]
 
         with self._no_autocast(device):
@@ -425,7 +447,8 @@ class SarnnCore(nn.Module):
         x = {s: torch.cat([points_in[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}
         proj = self.project_inputs(x["left"], x["right"])
         h_l, h_r, new_state, extra = self.recurrent_step(proj, rec_state)
-        (sl, al, pl), (sr, ar, pr) = self.heads["left"](h_l), self.heads["right"](h_r)
+        measured = self._split_state(state01)  # an offset command starts where the hand is, not the filtered input
+        (sl, al, pl), (sr, ar, pr) = (self.heads[s](h, measured[s]) for s, h in (("left", h_l), ("right", h_r)))
         action01 = self._merge_action(al, ar)
         action = from_unit_range(action01)
         trace = dict(new_state)
