@@ -65,6 +65,7 @@ from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_box
+from lerobot_hdpl.experiments.training_data import demonstrator_settings
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
 
 COMPARISON_FIGURE = "fig8_hier_vs_single.png"
@@ -376,15 +377,17 @@ def fig_reach_vs_box(summary: dict) -> np.ndarray:
     return vstack([header, body], gap=0)
 
 
-def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: int) -> tuple[SidePush, SidePush]:
-    """The push test of one episode: (the policy's, the demonstrator's on the same seed)."""
+def push_test(policy, preprocessor, postprocessor, robot: str, task: str, seed: int,
+              demonstrator: dict | None = None) -> tuple[SidePush, SidePush]:
+    """The push test of one episode: (the policy's, the demonstrator's on the same seed; `demonstrator`:
+    its env arguments, `training_data.demonstrator_settings`)."""
     from lerobot_hdpl.envs.registry import ENVS
     from lerobot_hdpl.envs.rollout import run_expert_episode
 
     policy_push, demo_push = SidePush(PUSH_FORCE_N[robot]), SidePush(PUSH_FORCE_N[robot])
     run_episode(policy, preprocessor, postprocessor, robot, task, seed,
                 on_step=lambda _obs, _batch, _seconds, env: policy_push(env))
-    env = ENVS[robot](task=task)
+    env = ENVS[robot](task=task, **(demonstrator or {}))
     try:
         run_expert_episode(env, seed, on_step=demo_push)
     finally:
@@ -426,8 +429,14 @@ def run(args: argparse.Namespace) -> int:
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
             for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
     untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]
-    # The demonstrator on every episode's seed, once: the lift-height and face-gap figures, the grasp numbers.
-    demonstrations = {(r.task, r.seed): demonstrator_grasp(args.robot, r.task, r.seed) for r in runs}
+    # The demonstrator on every episode's seed, once: the lift-height and face-gap figures, the grasp
+    # numbers. It grips and closes as the policy's training demonstrations did (an eased grip, a close
+    # by touch), so that the policy is set beside the demonstrations it learned from.
+    demonstrator = demonstrator_settings(args.policy)
+    print(f"[figures] demonstrator: {', '.join(f'{k}={v}' for k, v in demonstrator.items()) or 'plain'}"
+          f" ({'as the policy training dataset was recorded' if demonstrator else 'no collect record of the training dataset'})",
+          flush=True)
+    demonstrations = {(r.task, r.seed): demonstrator_grasp(args.robot, r.task, r.seed, demonstrator) for r in runs}
     written = {
         "fig5_attention.png": fig5_attention(untaught[0]),
         "fig6_force.png": fig6_force(untaught[0]),
@@ -437,7 +446,7 @@ def run(args: argparse.Namespace) -> int:
     }
     # The push needs a lifted box: the first untaught episode that lifted it, else any that did.
     pushed = next((r for r in [*untaught, *runs] if r.lifted), untaught[0])
-    pushes = push_test(policy, pre, post, args.robot, pushed.task, pushed.seed)
+    pushes = push_test(policy, pre, post, args.robot, pushed.task, pushed.seed, demonstrator)
     written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, pushed.task, pushed.seed)
     if args.baseline is not None:
         base, base_pre, base_post = load_policy(args.baseline)
@@ -445,7 +454,7 @@ def run(args: argparse.Namespace) -> int:
                   for i in range(args.episodes)]
         written[COMPARISON_FIGURE] = fig8_compare(untaught, single)
     probe, reach = probe_box(policy, pre, post, args.robot, FIGURE_TASKS[args.robot], PROBE_RESETS_PER_TASK,
-                             args.seed, reach_steps=REACH_STEPS)
+                             args.seed, reach_steps=REACH_STEPS, demonstrator=demonstrator)
     probe_summary, reach_summary = probe.summary(), reach.summary()
     written["points_vs_box.png"] = fig_points_vs_box(probe, probe_summary)
     written["reach_vs_box.png"] = fig_reach_vs_box(reach_summary)

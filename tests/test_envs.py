@@ -391,6 +391,25 @@ def test_squeeze_depth_sets_how_hard_the_demonstrator_grips_and_nothing_else(rob
     assert default[3] == deep[3] == "success", (default, deep)
 
 
+def test_the_demonstrator_settings_change_its_plan_and_not_the_scene():
+    """`figures` runs a policy's probe episodes in an env made with its demonstrator's settings: the
+    same seed must give the same scene and the same physics under the same commands."""
+    plain = ENVS["tomm"](task="box_22cm", render_mode=None)
+    guarded = ENVS["tomm"](task="box_22cm", render_mode=None, ease_grip=True, guarded_close=True)
+    try:
+        observations = [env.reset(seed=7)[0] for env in (plain, guarded)]
+        commands = np.linspace(plain.action_space.low, plain.action_space.high, 6)[1:-1].astype(np.float32)
+        for command in commands:
+            observations += [env.step(command)[0] for env in (plain, guarded)]
+        for a, b in zip(observations[::2], observations[1::2], strict=True):
+            np.testing.assert_array_equal(a["agent_pos"], b["agent_pos"])
+            for side in a["pixels"]:
+                np.testing.assert_array_equal(a["pixels"][side], b["pixels"][side])
+        assert not np.allclose(plain.expert_action(), guarded.expert_action())  # but another plan
+    finally:
+        plain.close(), guarded.close()
+
+
 @pytest.mark.parametrize(("depth", "match"), [((0.02,), "two numbers"), (("a", 0.01), "two numbers"),
                                               ((0.02, 0.01), "low <= high"), ((0.0, 0.2), "<= 0.06"),
                                               ((float("nan"), 0.01), "nan")])

@@ -162,7 +162,8 @@ def _collect_record(root, **fields):
 
 
 def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp_path, monkeypatch):
-    from lerobot_hdpl.experiments.handover import demonstrator_ease_grip, trained_on_eased_grip
+    from lerobot_hdpl.experiments.handover import demonstrator_ease_grip
+    from lerobot_hdpl.experiments.training_data import trained_on_eased_grip
 
     _collect_record(tmp_path / "eased", ease_grip=True)
     _collect_record(tmp_path / "old")  # recorded before collect had --ease-grip: firm
@@ -183,7 +184,7 @@ def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp
 
 
 def test_the_demonstrator_eases_as_deep_as_the_policy_training_demonstrations(tmp_path):
-    from lerobot_hdpl.experiments.handover import trained_eased_grip_depth
+    from lerobot_hdpl.experiments.training_data import trained_eased_grip_depth
 
     _collect_record(tmp_path / "clear", ease_grip=True, eased_grip_depth_m=-0.01)
     _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the depth was a setting
@@ -193,7 +194,7 @@ def test_the_demonstrator_eases_as_deep_as_the_policy_training_demonstrations(tm
 
 
 def test_the_demonstrator_closes_by_touch_where_the_policy_training_demonstrations_did(tmp_path):
-    from lerobot_hdpl.experiments.handover import trained_guarded_close
+    from lerobot_hdpl.experiments.training_data import trained_guarded_close
 
     _collect_record(tmp_path / "guarded", ease_grip=True, guarded_close=True)
     _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the setting existed
@@ -202,9 +203,21 @@ def test_the_demonstrator_closes_by_touch_where_the_policy_training_demonstratio
     assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is False
 
 
+def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_recorded_with(tmp_path):
+    from lerobot_hdpl.experiments.training_data import demonstrator_settings
+
+    _collect_record(tmp_path / "guarded", ease_grip=True, eased_grip_depth_m=-0.01, guarded_close=True)
+    _collect_record(tmp_path / "firm")  # recorded before either setting: the plain demonstrator
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "a", str(tmp_path / "guarded"))) == {
+        "ease_grip": True, "guarded_close": True, "eased_grip_depth_m": -0.01}
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "firm"))) == {
+        "ease_grip": False, "guarded_close": False}
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) == {}
+
+
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):
     """lerobot-train ran in `run/` with relative --dataset.root and --output_dir; handover runs elsewhere."""
-    from lerobot_hdpl.experiments.handover import trained_on_eased_grip
+    from lerobot_hdpl.experiments.training_data import trained_on_eased_grip
 
     run = tmp_path / "run"
     _collect_record(run / "data" / "eased", ease_grip=True)
@@ -224,11 +237,11 @@ def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monke
 
 
 def test_a_dataset_without_root_is_looked_up_in_the_local_lerobot_cache(tmp_path, monkeypatch):
-    from lerobot_hdpl.experiments import handover
+    from lerobot_hdpl.experiments import training_data
 
     _collect_record(tmp_path / "cache" / "hdpl" / "tomm_box_lift", ease_grip=True)
     monkeypatch.setattr("lerobot.utils.constants.HF_LEROBOT_HOME", tmp_path / "cache")
-    assert handover.trained_on_eased_grip(_checkpoint_trained_on(tmp_path / "ckpt", None)) == (
+    assert training_data.trained_on_eased_grip(_checkpoint_trained_on(tmp_path / "ckpt", None)) == (
         True, tmp_path / "cache" / "hdpl" / "tomm_box_lift")
 
 

@@ -141,12 +141,13 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def demonstrator_grasp(robot: str, task: str, seed: int) -> tuple[GraspTrace, str]:
-    """The scripted demonstrator's episode of `seed` on `task`, traced as a policy's is; and its outcome."""
+def demonstrator_grasp(robot: str, task: str, seed: int, demonstrator: dict | None = None) -> tuple[GraspTrace, str]:
+    """The scripted demonstrator's episode of `seed` on `task`, traced as a policy's is; and its outcome.
+    `demonstrator`: the env's demonstrator arguments (`training_data.demonstrator_settings`; None: plain)."""
     from lerobot_hdpl.envs.registry import ENVS
     from lerobot_hdpl.envs.rollout import run_expert_episode
 
-    env, trace = ENVS[robot](task=task), GraspTrace()
+    env, trace = ENVS[robot](task=task, **(demonstrator or {})), GraspTrace()
     try:
         episode = run_expert_episode(env, seed, on_step=trace.keep)
     finally:

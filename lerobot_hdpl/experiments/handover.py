@@ -38,10 +38,10 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from lerobot_hdpl.datasets.collect import recorded_setting
 from lerobot_hdpl.envs.expert import PLAN_PHASES
 from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
+from lerobot_hdpl.experiments.training_data import trained_eased_grip_depth, trained_guarded_close, trained_on_eased_grip
 
 HANDOVER_PHASES = ("start", "contact", "lift", "mid_lift", "hold", "put_down", "release", "retract")
 DEFAULT_PHASES = ("start", "contact", "lift", "mid_lift")
@@ -96,47 +96,6 @@ def handover_episode(env: gym.Env, drive: Driver, seed: int, phase: str) -> dict
             "end_reason": info["end_reason"], "squeeze_at_handover_n": squeeze_n, **first_moves}
 
 
-def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
-    """Whether the policy in `checkpoint` learned from `collect --ease-grip` demonstrations, and the
-    dataset folder that tells: the one named in the train_config.json lerobot-train saves beside the
-    weights (no root: LeRobot's local copy of the repo id). None where that cannot be told: no
-    train_config.json (a policy saved by hand), the dataset not there, or one `collect` did not record."""
-    config = Path(checkpoint) / "train_config.json"
-    if not config.is_file():
-        return None
-    train_config = json.loads(config.read_text())
-    dataset = train_config.get("dataset") or {}
-    if dataset.get("root"):
-        roots = _dataset_root_candidates(Path(dataset["root"]), Path(checkpoint), train_config.get("output_dir"))
-    elif isinstance(dataset.get("repo_id"), str):
-        from lerobot.utils.constants import HF_LEROBOT_HOME
-
-        roots = [Path(HF_LEROBOT_HOME) / dataset["repo_id"]]
-    else:
-        return None
-    for root in roots:
-        eased = recorded_setting(root, "ease_grip")
-        if eased is not None:
-            return bool(eased), root
-    return None
-
-
-def _dataset_root_candidates(root: Path, checkpoint: Path, output_dir: str | None) -> list[Path]:
-    """Where a train_config.json's dataset root may be. lerobot-train saves a relative root as given,
-    relative to the folder it ran in: that is this working directory if it is the same one, else the
-    folder the checkpoint path and a relative `output_dir` give (`<there>/<output_dir>/checkpoints/
-    <step>/pretrained_model`), so that a handover run from elsewhere still finds the dataset."""
-    if root.is_absolute():
-        return [root]
-    candidates = [root]
-    if output_dir and not Path(output_dir).is_absolute():
-        tail = (*Path(output_dir).parts, "checkpoints")
-        parts = checkpoint.absolute().parts[:-2]  # drop <step>/pretrained_model
-        if len(parts) > len(tail) and parts[-len(tail):] == tail:
-            candidates.append(Path(*parts[: -len(tail)]) / root)
-    return candidates
-
-
 def demonstrator_ease_grip(asked: bool | None, checkpoint: Path) -> tuple[bool, str]:
     """The demonstrator's `ease_grip` for handovers to `checkpoint`, and why: `asked` where given
     (True / False), else as the policy's training demonstrations were recorded, else off."""
@@ -148,20 +107,6 @@ def demonstrator_ease_grip(asked: bool | None, checkpoint: Path) -> tuple[bool, 
     if trained is not None and trained[0] != asked:
         return asked, f"as asked, unlike the policy's training demonstrations in {trained[1]}"
     return asked, "as asked"
-
-
-def trained_eased_grip_depth(checkpoint: Path) -> float | None:
-    """How deep the eased grip of the policy's training demonstrations was (`collect
-    --eased-grip-depth-mm`), so a handover's demonstrator lets go as they did; None where unknown."""
-    trained = trained_on_eased_grip(checkpoint)
-    return None if trained is None else recorded_setting(trained[1], "eased_grip_depth_m")
-
-
-def trained_guarded_close(checkpoint: Path) -> bool:
-    """Whether the policy's training demonstrator closed by touch (`collect --guarded-close`), so a
-    handover's demonstrator reaches and closes as they did; False where unknown."""
-    trained = trained_on_eased_grip(checkpoint)
-    return trained is not None and bool(recorded_setting(trained[1], "guarded_close"))
 
 
 def policy_driver(policy, preprocessor, postprocessor) -> Driver:

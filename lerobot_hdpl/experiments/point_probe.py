@@ -199,17 +199,19 @@ def _hidden_state_keys(step: dict) -> list[str]:
 
 @torch.no_grad()
 def probe_box(policy, preprocessor, postprocessor, robot: str, tasks: list[str] | tuple[str, ...],
-              resets_per_task: int, seed: int, reach_steps: int = 0) -> tuple[PointProbe, ReachProbe | None]:
+              resets_per_task: int, seed: int, reach_steps: int = 0,
+              demonstrator: dict | None = None) -> tuple[PointProbe, ReachProbe | None]:
     """Reset the sim `resets_per_task` times per task (seeds `seed`, `seed` + 1, ...: each cycles the
     task's positions) and encode the first step's points, as `lerobot-eval`'s first step does; with
     `reach_steps` > 0, go on in closed loop for that many steps and run the demonstrator from the same
-    resets (the `ReachProbe`; else None)."""
+    resets (the `ReachProbe`; else None). `demonstrator`: the env's demonstrator arguments
+    (`training_data.demonstrator_settings`; None: plain); they change its plan, not the scene."""
     import gymnasium as gym
 
     names, box_xy, widths, points, first_images = [], [], [], [], None
     hands, demonstrator_hands, states = [], [], []
     for task in tasks:
-        env = gym.make(GYM_IDS[robot], task=task)
+        env = gym.make(GYM_IDS[robot], task=task, **(demonstrator or {}))
         sim = env.unwrapped
         try:
             for i in range(resets_per_task):

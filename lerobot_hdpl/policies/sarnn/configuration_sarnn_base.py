@@ -107,11 +107,11 @@ class SarnnConfigBase(PreTrainedConfig):
     right_state_indices: list[int] | None = None
     left_action_indices: list[int] | None = None
     right_action_indices: list[int] | None = None
-    # Taught on two widths at three positions, the absolute command of an untaught box's near hand
-    # lies outside every taught one (TOMM 22 cm off centre: 2 cm inside the narrowest taught
-    # squeeze) and the readout pulls it back to the taught range, so that hand lets go
-    # (docs/investigations.md, "Where the untaught box fails"). An offset from the measured hand
-    # is the same motion at every width and position. Off by default: the paper reads out the command.
+    # Read out as an absolute position, the squeeze on an untaught width stops between where the
+    # touch says to press and where the taught boxes' faces were (TOMM 22 cm, guarded close: the
+    # hands' gap 0.7-2.3 cm wider than the demonstrator's squeeze), so the grip stays light
+    # (docs/investigations.md, "Commands as offsets from the hand"). An offset from the measured
+    # hand is the same motion at every width and position. Off by default: the paper reads out the command.
     action_offset_from_state: bool = False
 
     k_points: int = 5
