@@ -88,6 +88,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="train both SARNN policies to read their commands out as offsets from the measured hand "
                              "or joints (`--policy.action_offset_from_state=true`; default: the command itself, as the "
                              "reference); a folder trained otherwise is refused")
+    parser.add_argument("--action-offset-entries", type=int, nargs="+", default=None,
+                        help="with --action-offset-from-state: only these entries of each side's command are offsets, "
+                             "the others positions (TOMM: 1, the sideways y the hands close along; default: all); "
+                             "a folder trained otherwise is refused")
     parser.add_argument("--command-noise", type=float, default=0.0,
                         help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
                              "default 0, the paper's plain ones); a folder recorded with another value is refused")

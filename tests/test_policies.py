@@ -517,6 +517,32 @@ def test_action_offset_from_state_needs_a_state_entry_per_command_entry():
     assert not any("state_to_command" in name for name, _ in make_policy(**FP32).named_parameters())
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_action_offset_entries_offsets_those_entries_and_reads_the_others_as_positions(kind):
+    batch = sequence_batch(b=2, t=4)
+    policy = make_policy(kind, **FP32, action_offset_from_state=True, action_offset_entries=[1])
+    for head in policy.model.heads.values():  # readout zero: offsets give the hand, positions the range's bottom
+        torch.nn.init.zeros_(head.action.weight)
+        torch.nn.init.zeros_(head.action.bias)
+        assert head.state_to_command_scale.shape == (1,)
+    policy.eval()
+    policy.reset()
+    for t in range(4):
+        command = policy.select_action(step_batch(batch, t))
+        torch.testing.assert_close(command[:, [1, 4]], batch["observation.state"][:, t, [1, 6]], atol=1e-6, rtol=0)
+        torch.testing.assert_close(command[:, [0, 2, 3, 5]], torch.full((2, 4), -1.0), atol=1e-6, rtol=0)
+
+
+def test_action_offset_entries_are_checked_against_the_flag_and_the_command_size():
+    with pytest.raises(ValueError, match="action_offset_entries.*action_offset_from_state is off"):
+        make_config(action_offset_entries=[1])
+    for bad in ([], [1, 1], [-1]):
+        with pytest.raises(ValueError, match="action_offset_entries must be distinct"):
+            make_config(action_offset_from_state=True, action_offset_entries=bad)
+    with pytest.raises(ValueError, match="action_offset_entries \\[3\\] is out of range for the left side's 3"):
+        make_policy(action_offset_from_state=True, action_offset_entries=[3])
+
+
 def test_learning_rate_is_constant_by_default_and_decays_by_cosine_when_asked():
     assert make_config().get_scheduler_preset() is None  # the paper: constant Adam
     cfg = make_config(optimizer_lr=3e-3, scheduler_decay_steps=10, scheduler_final_lr_ratio=0.1)

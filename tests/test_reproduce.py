@@ -388,13 +388,18 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     assert budgets[4].action_offset_from_state is True
     assert "--policy.action_offset_from_state=true" in reproduce.train_arguments("tomm", budgets[4])
     assert reproduce.sarnn_recipe("tomm", budgets[4])["policy.action_offset_from_state"] is True
+    assert not any("action_offset_entries" in flag for flag in reproduce.train_arguments("tomm", budgets[4]))
+    reproduce.run(parser.parse_args(["--robot", "tomm", "--action-offset-from-state", "--action-offset-entries", "1"]))
+    assert "--policy.action_offset_entries=[1]" in reproduce.train_arguments("tomm", budgets[5])
+    assert reproduce.sarnn_recipe("tomm", budgets[5])["policy.action_offset_entries"] == [1]
     # Settings the policy config refuses stop the command before it records or trains anything.
     for flags, message in ((["--state-feedback-weight", "1.5"], r"state_feedback_weight must be in \[0, 1\].*1.5"),
                            (["--state-noise-std", "nan"], r"state_noise_std must be >= 0"),
-                           (["--temperature", "0"], r"temperature must be > 0")):
+                           (["--temperature", "0"], r"temperature must be > 0"),
+                           (["--action-offset-entries", "1"], r"action_offset_entries=\[1\].*action_offset_from_state is off")):
         with pytest.raises(SystemExit, match=message):
             reproduce.run(parser.parse_args(["--robot", "tomm", *flags]))
-    assert len(budgets) == 5
+    assert len(budgets) == 6
 
 
 def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):

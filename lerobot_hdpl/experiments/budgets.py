@@ -39,6 +39,8 @@ class Budget:
     """Temperature both SARNN policies start training at, annealed to `temperature` (None: no anneal, the reference)."""
     action_offset_from_state: bool | None = None
     """Both SARNN policies read their commands out as offsets from the measured state (None: the policies' default, off: the reference)."""
+    action_offset_entries: list[int] | None = None
+    """Which entries of each side's command are those offsets (None: the policies' default, all of them)."""
     baseline_steps: int = 3000
     """lerobot-train steps of the ACT / Diffusion baselines (their own recipe: LeRobot's defaults)."""
     baseline_batch_size: int = 8
@@ -50,7 +52,7 @@ class Budget:
 # Budget fields that override a SARNN config field of the same name when set (None: the config's default).
 SARNN_FIELD_OVERRIDES = (
     "input_noise_std", "state_noise_std", "state_feedback_weight", "temperature", "temperature_anneal_from",
-    "action_offset_from_state",
+    "action_offset_from_state", "action_offset_entries",
 )
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is

@@ -47,6 +47,7 @@ class SarnnConfigBase(PreTrainedConfig):
         left_action_indices: Entries of `action` the left side predicts (None: the first half).
         right_action_indices: Entries of `action` the right side predicts (None: the second half).
         action_offset_from_state: Read each side's command out as an offset from that side's measured state (its first entries, one per command entry: TOMM hand xyz, AIREC joints), through a learned per-entry scale and shift (off: the readout is the command itself, the reference).
+        action_offset_entries: With `action_offset_from_state`, which entries of each side's command are offsets (indices within the side's command: TOMM [1] is the sideways y, the closing axis); the others are read out as positions (None: all of them).
 
     SARNN (reference values of the EIPL SARNN):
         k_points: Attention points per image (k).
@@ -113,6 +114,10 @@ class SarnnConfigBase(PreTrainedConfig):
     # (docs/investigations.md, "Commands as offsets from the hand"). An offset from the measured
     # hand is the same motion at every width and position. Off by default: the paper reads out the command.
     action_offset_from_state: bool = False
+    # Offsets on every axis also integrate their own errors where no sensor pulls back: on TOMM the
+    # hands drift fore-aft during the carry (docs/investigations.md). Offsets on the closing axis
+    # alone keep the squeeze following the touch and the other axes on the taught path.
+    action_offset_entries: list[int] | None = None
 
     k_points: int = 5
     temperature: float = 1e-4
@@ -192,6 +197,16 @@ class SarnnConfigBase(PreTrainedConfig):
             raise ValueError(
                 f"state_feedback_weight must be in [0, 1] (a mix of measured and predicted states); got {self.state_feedback_weight}"
             )
+        if self.action_offset_entries is not None:
+            entries = list(self.action_offset_entries)
+            if not self.action_offset_from_state:
+                raise ValueError(
+                    f"action_offset_entries={entries} names offset entries, but action_offset_from_state is off: turn it on"
+                )
+            if not entries or len(set(entries)) != len(entries) or min(entries) < 0:
+                raise ValueError(
+                    f"action_offset_entries must be distinct non-negative indices into a side's command; got {entries}"
+                )
         if self.k_points < 1:
             raise ValueError(f"k_points must be >= 1; got {self.k_points}")
         if not self.temperature > 0.0:  # also refuses NaN
@@ -338,5 +353,10 @@ class SarnnConfigBase(PreTrainedConfig):
                         f"action_offset_from_state reads the {side} commands as offsets from the first "
                         f"{len(split[f'{side}_action'])} {side} state entries, but the {side} side has only "
                         f"{len(split[f'{side}_state'])}"
+                    )
+                if self.action_offset_entries is not None and max(self.action_offset_entries) >= len(split[f"{side}_action"]):
+                    raise ValueError(
+                        f"action_offset_entries {list(self.action_offset_entries)} is out of range for the "
+                        f"{side} side's {len(split[f'{side}_action'])} command entries"
                     )
         return split

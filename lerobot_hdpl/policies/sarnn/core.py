@@ -89,24 +89,34 @@ def masked_mse(pred: Tensor, target: Tensor, valid: Tensor) -> Tensor:
     return ((pred - target) ** 2 * valid).sum() / n.clamp_min(1.0)
 
 
+def offset_entries(config: SarnnConfigBase, action_dim: int) -> list[int] | None:
+    """The entries of a side's command read out as offsets from its measured state (None: none)."""
+    if not config.action_offset_from_state:
+        return None
+    return list(range(action_dim)) if config.action_offset_entries is None else list(config.action_offset_entries)
+
+
 class SideHeads(nn.Module):
     """One side's readouts from a hidden vector: next state, action (next motor command), next points.
     Linear + Leaky ReLU as the reference SARNN's joint and point decoders.
 
-    With `offset_from_state`, the action is the measured state's first `action_dim` entries, through
-    a learned per-entry scale and shift (state and command have their own min-max ranges; it starts
-    as the identity), plus a linear readout of h: the motion, signed, so without the Leaky ReLU."""
+    With `offset_entries` (indices into the side's command), each of those command entries is the
+    measured state's entry of the same index, through a learned scale and shift (state and command
+    have their own min-max ranges; it starts as the identity), plus a linear readout of h: the
+    motion, signed, so without the Leaky ReLU. The other entries stay positions."""
 
-    def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int, offset_from_state: bool = False):
+    def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int,
+                 offset_entries: list[int] | None = None):
         super().__init__()
         self.k = k
         self.state = nn.Linear(hidden, state_dim)
         self.action = nn.Linear(hidden, action_dim)
         self.points = nn.Linear(hidden, 2 * k)
-        self.offset_from_state = offset_from_state
-        if offset_from_state:
-            self.state_to_command_scale = nn.Parameter(torch.ones(action_dim))
-            self.state_to_command_shift = nn.Parameter(torch.zeros(action_dim))
+        self.offset_from_state = offset_entries is not None
+        if self.offset_from_state:
+            self.register_buffer("offset_entries", torch.tensor(offset_entries, dtype=torch.long), persistent=False)
+            self.state_to_command_scale = nn.Parameter(torch.ones(len(offset_entries)))
+            self.state_to_command_shift = nn.Parameter(torch.zeros(len(offset_entries)))
 
     def next_state(self, h: Tensor) -> Tensor:
         """The next-state readout alone (what a training step fed its own states needs inside the loop)."""
@@ -114,10 +124,13 @@ class SideHeads(nn.Module):
 
     def command(self, h: Tensor, measured_state: Tensor | None) -> Tensor:
         """The action readout; `measured_state` (the side's state in [0, 1]) is needed with `offset_from_state`."""
+        raw = self.action(h)
+        command = F.leaky_relu(raw, LEAKY_SLOPE)
         if not self.offset_from_state:
-            return F.leaky_relu(self.action(h), LEAKY_SLOPE)
-        held = measured_state[..., : self.state_to_command_scale.numel()]
-        return self.action(h) + self.state_to_command_scale * held + self.state_to_command_shift
+            return command
+        idx = self.offset_entries
+        offset = raw[..., idx] + self.state_to_command_scale * measured_state[..., idx] + self.state_to_command_shift
+        return command.index_copy(command.dim() - 1, idx, offset)
 
     def forward(self, h: Tensor, measured_state: Tensor | None = None) -> tuple[Tensor, Tensor, Tensor]:
         pts = F.leaky_relu(self.points(h), LEAKY_SLOPE)
@@ -164,7 +177,7 @@ class SarnnCore(nn.Module):
         self.heads = nn.ModuleDict(
             {
                 side: SideHeads(hidden[i], len(split[f"{side}_state"]), len(split[f"{side}_action"]), self.k,
-                                offset_from_state=config.action_offset_from_state)
+                                offset_entries=offset_entries(config, len(split[f"{side}_action"])))
                 for i, side in enumerate(SIDES)
             }
         )
