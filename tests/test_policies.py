@@ -498,11 +498,11 @@ def test_action_offset_from_state_commands_the_measured_hand_plus_the_readout(ki
     _, info = policy.forward(batch)
     clean_loss = ((to_unit_range(held) - to_unit_range(batch["action"])) ** 2).mean().item()
     assert info["action_loss"] == pytest.approx(clean_loss, rel=1e-5)
-    # The learned scale and shift train with the rest; the readout's output is signed (no Leaky ReLU).
-    loss, _ = policy.forward(batch)
-    loss.backward()
+    # The state-to-command map is fixed (saved with the weights, not trained); the readout's output
+    # is signed (no Leaky ReLU).
     head = policy.model.heads["left"]
-    assert head.state_to_command_scale.grad.abs().sum() > 0 and head.state_to_command_shift.grad.abs().sum() > 0
+    assert not any("state_to_command" in name for name, _ in policy.named_parameters())
+    assert "model.heads.left.state_to_command_scale" in policy.state_dict()
     torch.nn.init.constant_(head.action.bias, -0.5)
     policy.eval()
     policy.reset()
@@ -515,6 +515,35 @@ def test_action_offset_from_state_needs_a_state_entry_per_command_entry():
         make_policy(action_offset_from_state=True, left_state_indices=[0, 1], right_state_indices=[5, 6, 7])
     # The default reads the command out directly: the paper's model, with no extra parameters.
     assert not any("state_to_command" in name for name, _ in make_policy(**FP32).named_parameters())
+
+
+def test_the_offset_map_from_the_dataset_statistics_commands_the_measured_position():
+    # State and command with their own min-max ranges, as recorded: the same position in metres
+    # normalizes to different values; a zero readout must command the measured one.
+    stats = {"observation.state": {"min": torch.linspace(-0.3, 0.1, 10), "max": torch.linspace(0.2, 1.0, 10)},
+             "action": {"min": torch.linspace(-0.35, 0.0, 6), "max": torch.linspace(0.25, 1.1, 6)}}
+    policy = make_policy(**FP32, action_offset_from_state=True, action_offset_entries=[1])
+    policy.model.map_states_to_commands(stats)
+    for head in policy.model.heads.values():
+        torch.nn.init.zeros_(head.action.weight)
+        torch.nn.init.zeros_(head.action.bias)
+    batch = sequence_batch(b=3, t=2)
+    policy.eval()
+    policy.reset()
+    command = policy.select_action(step_batch(batch, 0))
+    state, low, high = batch["observation.state"][:, 0], stats["observation.state"]["min"], stats["observation.state"]["max"]
+    metres = (state + 1) / 2 * (high - low) + low
+    a_low, a_high = stats["action"]["min"], stats["action"]["max"]
+    expected = 2 * (metres[:, [1, 6]] - a_low[[1, 4]]) / (a_high[[1, 4]] - a_low[[1, 4]]) - 1
+    torch.testing.assert_close(command[:, [1, 4]], expected, atol=1e-5, rtol=0)
+    # lerobot-train hands the statistics to the policy; a checkpoint keeps the map they gave.
+    from lerobot_hdpl.policies.hierarchical_sarnn.modeling_hierarchical_sarnn import HierarchicalSarnnPolicy
+    trained = HierarchicalSarnnPolicy(policy.config, dataset_stats=stats)
+    torch.testing.assert_close(trained.model.heads["right"].state_to_command_scale,
+                               policy.model.heads["right"].state_to_command_scale)
+    assert trained.model.heads["right"].state_to_command_scale.item() != pytest.approx(1.0)
+    with pytest.raises(ValueError, match="min and max statistics of 'action'"):
+        policy.model.map_states_to_commands({"observation.state": stats["observation.state"], "action": {"mean": 0}})
 
 
 @pytest.mark.parametrize("kind", KINDS)

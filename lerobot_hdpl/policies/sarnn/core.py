@@ -101,9 +101,11 @@ class SideHeads(nn.Module):
     Linear + Leaky ReLU as the reference SARNN's joint and point decoders.
 
     With `offset_entries` (indices into the side's command), each of those command entries is the
-    measured state's entry of the same index, through a learned scale and shift (state and command
-    have their own min-max ranges; it starts as the identity), plus a linear readout of h: the
-    motion, signed, so without the Leaky ReLU. The other entries stay positions."""
+    measured state's entry of the same index, carried into the command's normalized units by the
+    fixed map `state_to_command_scale` / `_shift` (state and command have their own min-max ranges;
+    `SarnnCore.map_states_to_commands` sets it from the dataset statistics, saved with the weights),
+    plus a linear readout of h: the motion, signed, so without the Leaky ReLU. The other entries
+    stay positions."""
 
     def __init__(self, hidden: int, state_dim: int, action_dim: int, k: int,
                  offset_entries: list[int] | None = None):
@@ -115,8 +117,12 @@ class SideHeads(nn.Module):
         self.offset_from_state = offset_entries is not None
         if self.offset_from_state:
             self.register_buffer("offset_entries", torch.tensor(offset_entries, dtype=torch.long), persistent=False)
-            self.state_to_command_scale = nn.Parameter(torch.ones(len(offset_entries)))
-            self.state_to_command_shift = nn.Parameter(torch.zeros(len(offset_entries)))
+            # Fixed, not learned: a learned scale of the measured hand is a second, position-dependent
+            # path to the command that extrapolates off the taught positions (TOMM, offsets on y: the
+            # untaught box right of centre squeezed past the force limit in 16 of 16 trials;
+            # docs/investigations.md). Identity until the statistics are known.
+            self.register_buffer("state_to_command_scale", torch.ones(len(offset_entries)))
+            self.register_buffer("state_to_command_shift", torch.zeros(len(offset_entries)))
 
     def next_state(self, h: Tensor) -> Tensor:
         """The next-state readout alone (what a training step fed its own states needs inside the loop)."""
@@ -182,6 +188,30 @@ class SarnnCore(nn.Module):
             }
         )
         self.apply(init_weights_like_keras)
+        self.side_indices = split
+
+    @torch.no_grad()
+    def map_states_to_commands(self, stats: dict) -> None:
+        """Set each offset head's state-to-command map from the min-max statistics the processors
+        normalize with ({"observation.state": {"min", "max"}, "action": {...}}, original units), so
+        that a zero readout commands exactly the measured position: with x = s01 * s_range + s_min,
+        the command's [0, 1] value is s01 * s_range / a_range + (s_min - a_min) / a_range."""
+        def bounds(key: str, idx: list[int]) -> tuple[Tensor, Tensor]:
+            if not {"min", "max"} <= set(stats.get(key, {})):
+                raise ValueError(f"action_offset_from_state needs the min and max statistics of '{key}'; "
+                                 f"the dataset statistics have {sorted(stats.get(key, {}))}")
+            low, high = (torch.as_tensor(stats[key][bound], dtype=torch.float64).reshape(-1)[idx] for bound in ("min", "max"))
+            span = high - low
+            return low, torch.where(span == 0, torch.full_like(span, 1e-8), span)  # as LeRobot's MIN_MAX
+
+        for side, head in self.heads.items():
+            if not head.offset_from_state:
+                continue
+            entries = head.offset_entries.tolist()
+            s_low, s_span = bounds("observation.state", [self.side_indices[f"{side}_state"][j] for j in entries])
+            a_low, a_span = bounds("action", [self.side_indices[f"{side}_action"][j] for j in entries])
+            head.state_to_command_scale.copy_(s_span / a_span)
+            head.state_to_command_shift.copy_((s_low - a_low) / a_span)
 
     # --- to be defined by the recurrence -------------------------------------------------------
     def build_recurrence(self) -> None:

@@ -50,6 +50,10 @@ class SarnnPolicyBase(PreTrainedPolicy):
         config.validate_features()
         self.config = config
         self.model = self.core_class(config)
+        # lerobot-train passes the dataset statistics the processors normalize with; loading a
+        # checkpoint (lerobot-eval) restores the map they gave from the saved weights instead.
+        if config.action_offset_from_state and kwargs.get("dataset_stats") is not None:
+            self.model.map_states_to_commands(kwargs["dataset_stats"])
         # Optimizer steps taken so far: drives the point-loss ramp; saved with the weights so a
         # resumed run continues the ramp where it stopped.
         self.register_buffer("train_steps", torch.zeros((), dtype=torch.long))
