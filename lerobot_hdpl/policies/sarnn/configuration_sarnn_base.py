@@ -46,7 +46,7 @@ class SarnnConfigBase(PreTrainedConfig):
         right_state_indices: Entries of `observation.state` of the right side (None: the second half).
         left_action_indices: Entries of `action` the left side predicts (None: the first half).
         right_action_indices: Entries of `action` the right side predicts (None: the second half).
-        action_offset_from_state: Read each side's command out as an offset from that side's measured state (its first entries, one per command entry: TOMM hand xyz, AIREC joints), through a learned per-entry scale and shift (off: the readout is the command itself, the reference).
+        action_offset_from_state: Read each side's command out as an offset from that side's measured state (its first entries, one per command entry: TOMM hand xyz, AIREC joints), carried into the command's units by the fixed map between their min-max ranges (off: the readout is the command itself, the reference).
         action_offset_entries: With `action_offset_from_state`, which entries of each side's command are offsets (indices within the side's command: TOMM [1] is the sideways y, the closing axis); the others are read out as positions (None: all of them).
 
     SARNN (reference values of the EIPL SARNN):
