@@ -118,9 +118,9 @@ class SideHeads(nn.Module):
         if self.offset_from_state:
             self.register_buffer("offset_entries", torch.tensor(offset_entries, dtype=torch.long), persistent=False)
             # Fixed, not learned: a learned scale of the measured hand is a second, position-dependent
-            # path to the command that extrapolates off the taught positions (TOMM, offsets on y: the
-            # untaught box right of centre squeezed past the force limit in 16 of 16 trials;
-            # docs/investigations.md). Identity until the statistics are known.
+            # path to the command, and one above 1 amplifies every deviation each step (TOMM, offsets
+            # on all axes: learned 1.01-1.09, the hands ran to the workspace limits; docs/
+            # investigations.md). Identity until the statistics are known.
             self.register_buffer("state_to_command_scale", torch.ones(len(offset_entries)))
             self.register_buffer("state_to_command_shift", torch.zeros(len(offset_entries)))
 
