@@ -188,7 +188,6 @@ class SarnnCore(nn.Module):
             }
         )
         self.apply(init_weights_like_keras)
-        self.side_indices = split
 
     @torch.no_grad()
     def map_states_to_commands(self, stats: dict) -> None:
@@ -208,8 +207,8 @@ class SarnnCore(nn.Module):
             if not head.offset_from_state:
                 continue
             entries = head.offset_entries.tolist()
-            s_low, s_span = bounds("observation.state", [self.side_indices[f"{side}_state"][j] for j in entries])
-            a_low, a_span = bounds("action", [self.side_indices[f"{side}_action"][j] for j in entries])
+            s_low, s_span = bounds("observation.state", getattr(self, f"{side}_state_idx")[entries].tolist())
+            a_low, a_span = bounds("action", getattr(self, f"{side}_action_idx")[entries].tolist())
             head.state_to_command_scale.copy_(s_span / a_span)
             head.state_to_command_shift.copy_((s_low - a_low) / a_span)
 
