@@ -106,6 +106,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="TOMM: record a demonstrator that reaches a pre-grasp pose fixed on the table and closes "
                              "each hand until its palm meets the box (`lerobot-hdpl collect --guarded-close`); a folder "
                              "recorded without it is refused")
+    parser.add_argument("--placement-jitter-mm", type=float, default=None,
+                        help="record the demonstrations with each box placed up to this far from its table mark "
+                             "(`lerobot-hdpl collect --placement-jitter-mm`; default 5, as the evaluation places it); "
+                             "a folder recorded with another value is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -173,7 +177,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
               command_noise: float = 0.0, ease_grip: bool = False,
-              eased_grip_depth_mm: float | None = None, guarded_close: bool = False) -> list[ConditionResult]:
+              eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
+              placement_jitter_mm: float | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -183,7 +188,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     with DART noise (`lerobot-hdpl collect --command-noise`); `ease_grip` records them with the
     demonstrator relaxing its squeeze before it lets go (`lerobot-hdpl collect --ease-grip`), to
     `eased_grip_depth_mm` inside the box faces where given (`--eased-grip-depth-mm`); `guarded_close`
-    with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`).
+    with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`);
+    `placement_jitter_mm` with each demonstration's box placed up to that far from its mark
+    (`collect --placement-jitter-mm`; the evaluations keep the env's 5 mm).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -211,7 +218,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 *(["--command-noise", str(command_noise)] if command_noise else []),
                 *(["--ease-grip"] if ease_grip else []),
                 *(["--eased-grip-depth-mm", str(eased_grip_depth_mm)] if eased_grip_depth_mm is not None else []),
-                *(["--guarded-close"] if guarded_close else [])],
+                *(["--guarded-close"] if guarded_close else []),
+                *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -303,6 +311,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "command_noise": command_noise, "ease_grip": ease_grip,
                                               "eased_grip_depth_mm": eased_grip_depth_mm,
                                               "guarded_close": guarded_close,
+                                              "placement_jitter_mm": placement_jitter_mm,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -380,7 +389,7 @@ def run(args: argparse.Namespace) -> int:
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
                   sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
                   ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
-                  guarded_close=args.guarded_close)
+                  guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

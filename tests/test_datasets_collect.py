@@ -383,3 +383,27 @@ def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2
     assert f"--command-noise must be a finite number >= 0, got {float(bad)}" in capsys.readouterr().err
     assert not (tmp_path / "d").exists()  # nothing was recorded
+
+
+def test_a_placement_jitter_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
+    from lerobot_hdpl.envs.box_lift import DEFAULT_POSITION_JITTER_M
+
+    # folders recorded before the flag existed placed the box with the env's own noise
+    assert collect.RECORD_DEFAULTS["placement_jitter_m"] == DEFAULT_POSITION_JITTER_M
+    root = tmp_path / "wide"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
+    assert collect.run(_args(*common, "--episodes", "1", "--placement-jitter-mm", "25")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["placement_jitter_m"] == 0.025 and record["episodes"][0]["outcome"] == "success"
+    # the same first episode placed with the default noise: another box position, other states
+    plain = tmp_path / "plain"
+    assert collect.run(_args("--robot", "tomm", "--root", str(plain), "--storage", "png", "--episodes", "1")) == 0
+    wide_states = _arrays(LeRobotDataset(REPO, root=root), "observation.state")
+    plain_states = _arrays(LeRobotDataset(REPO, root=plain), "observation.state")
+    assert not np.allclose(wide_states, plain_states, atol=1e-3)
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "placement_jitter_m: folder has 0.025, this command asks for 0.005" in capsys.readouterr().err
+    for bad in ("-1", "60", "nan"):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), "--placement-jitter-mm", bad)) == 2
+        assert "--placement-jitter-mm: position_jitter_m must be within 0..0.05 m" in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded

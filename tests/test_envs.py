@@ -491,3 +491,26 @@ def test_a_linear_keyframe_segment_keeps_a_steady_speed_and_a_bad_one_is_refused
     assert smooth(11)[0] < steady(11)[0] and smooth(5)[0] == steady(5)[0]  # minimum jerk starts slow
     with pytest.raises(ValueError, match="linear segments must be in 0..1"):
         KeyframeTrajectory([0, 10, 20], points, linear_segments=(2,))
+
+
+def test_position_jitter_places_the_box_within_it_around_its_mark():
+    """The box stands within `position_jitter_m` of its table mark on each axis, and a wider jitter
+    spreads it past the default's 5 mm (what `collect --placement-jitter-mm` records with)."""
+    starts = {}
+    for jitter in (0.005, 0.03):
+        env = TommBoxLiftEnv(task="box_22cm", position_jitter_m=jitter, render_mode=None)
+        offsets = []
+        for seed in range(12):
+            env.reset(seed=seed)
+            offsets.append(env.box_start_pos[:2] - np.asarray(env.condition.position))
+        env.close()
+        starts[jitter] = np.abs(np.asarray(offsets))
+    assert starts[0.005].max() <= 0.005 + 1e-9
+    assert starts[0.03].max() <= 0.03 + 1e-9 and starts[0.03].max() > 0.01
+
+
+@pytest.mark.parametrize(("jitter", "match"), [(-0.01, "within 0..0.05"), (0.06, "within 0..0.05"),
+                                              (float("nan"), "within"), ("wide", "a number of metres")])
+def test_a_bad_position_jitter_is_refused_by_name(jitter, match):
+    with pytest.raises(ValueError, match=f"position_jitter_m.*{match}"):
+        TommBoxLiftEnv(task="box_22cm", position_jitter_m=jitter, render_mode=None)

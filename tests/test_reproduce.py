@@ -538,7 +538,7 @@ def test_demo_trains_the_hierarchical_policy_with_the_demo_budget_and_its_overri
 
 
 
-def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(tmp_path, monkeypatch):
+def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_path, monkeypatch):
     import argparse
 
     from lerobot_hdpl import reproduce
@@ -556,7 +556,7 @@ def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(t
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
     for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"], ["--ease-grip", "--eased-grip-depth-mm", "-5"],
-                  ["--guarded-close"]):
+                  ["--guarded-close"], ["--placement-jitter-mm", "25"]):
         with pytest.raises(Recorded):
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
     assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
@@ -565,3 +565,4 @@ def test_command_noise_and_ease_grip_reach_the_recording_of_the_demonstrations(t
     assert "--ease-grip" in commands[2] and "--command-noise" not in commands[2]
     assert "--eased-grip-depth-mm" not in commands[2] and commands[3][-3:] == ["--ease-grip", "--eased-grip-depth-mm", "-5.0"]
     assert "--guarded-close" not in sum(commands[:4], []) and commands[4][-1] == "--guarded-close"
+    assert "--placement-jitter-mm" not in sum(commands[:5], []) and commands[5][-2:] == ["--placement-jitter-mm", "25.0"]

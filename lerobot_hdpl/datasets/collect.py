@@ -28,6 +28,10 @@ back. A demonstration the noise makes fail is retried like any other.
 whatever box stands where, and closes each hand at a steady speed until its palm meets the face
 (`BoxLiftEnv.guarded_close`): the close ends at the touch the palm senses, not at a time.
 
+`--placement-jitter-mm MM` places each demonstration's box up to MM from its table mark on each
+horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
+states spread wider around each position, as a person placing the box less carefully would make them.
+
 An interrupted run keeps every finished episode: on Ctrl-C, SIGTERM or an error the episode
 in progress is dropped and the dataset finalized, so stock `LeRobotDataset` reads it at once,
 and running the same command again resumes after the last finished episode. Against a hard
@@ -58,7 +62,8 @@ FPS = 10
 RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
-RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False}
+RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
+                   "placement_jitter_m": 0.005}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -121,6 +126,13 @@ def eased_grip_depth_m(args: argparse.Namespace) -> float:
     return args.eased_grip_depth_mm / 1000
 
 
+def placement_jitter_m(args: argparse.Namespace) -> float:
+    """`--placement-jitter-mm` in metres (without the flag: the env's own, `RECORD_DEFAULTS`)."""
+    if args.placement_jitter_mm is None:
+        return RECORD_DEFAULTS["placement_jitter_m"]
+    return args.placement_jitter_mm / 1000
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
@@ -149,6 +161,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="TOMM: the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
                              "its position, and closes each hand until its palm meets the face, so that the close ends "
                              "at a touch the palm senses (default: it reaches the box's faces from their true pose)")
+    parser.add_argument("--placement-jitter-mm", type=float, default=None,
+                        help="place each demonstration's box up to this far from its table mark, uniform on each "
+                             "horizontal axis (default 5, as the evaluation places it; at most 50)")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -304,7 +319,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
                 "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
                 "ease_grip": args.ease_grip, "eased_grip_depth_m": eased_grip_depth_m(args),
-                "guarded_close": args.guarded_close}
+                "guarded_close": args.guarded_close, "placement_jitter_m": placement_jitter_m(args)}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -395,7 +410,7 @@ def collect(args) -> int:
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
     from lerobot_hdpl.envs import ENVS
-    from lerobot_hdpl.envs.box_lift import checked_eased_grip_depth
+    from lerobot_hdpl.envs.box_lift import checked_eased_grip_depth, checked_position_jitter
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -423,6 +438,13 @@ def collect(args) -> int:
     # asked of the robot, as the env asks, but before the sim starts: nothing is created
     if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
+    # checked here, before the sim starts: nothing is created
+    asked_jitter_m = None if args.placement_jitter_mm is None else placement_jitter_m(args)
+    if asked_jitter_m is not None:
+        try:
+            checked_position_jitter(asked_jitter_m)
+        except ValueError as exc:
+            raise CollectError(f"--placement-jitter-mm: {exc}") from None
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -435,7 +457,8 @@ def collect(args) -> int:
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
                                                   ease_grip=args.ease_grip,
                                                   eased_grip_depth_m=asked_eased_grip_depth_m,
-                                                  guarded_close=args.guarded_close))
+                                                  guarded_close=args.guarded_close,
+                                                  position_jitter_m=asked_jitter_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

@@ -38,6 +38,8 @@ PHYSICS_STEPS_PER_TICK = int(round(1.0 / LOW_LEVEL_RATE_HZ / PHYSICS_TIMESTEP_S)
 """MuJoCo steps per 50 Hz low-level tick (10 x 2 ms)."""
 DEFAULT_POSITION_JITTER_M = 0.005
 """Box placement noise (uniform, each horizontal axis) per episode, like a person putting it on a mark."""
+MAX_POSITION_JITTER_M = 0.05
+"""Placement noise beyond this would let the table positions (5 cm apart) swap places."""
 REST_HEIGHT_EPS_M = 0.0005
 """The box is placed this far above the table so it settles without initial penetration."""
 
@@ -92,6 +94,17 @@ def checked_eased_grip_depth(depth_m, ease_grip: bool) -> float:
     return depth
 
 
+def checked_position_jitter(jitter_m) -> float:
+    """The box placement noise in metres; a clear error for anything but 0..MAX_POSITION_JITTER_M."""
+    try:
+        jitter = float(jitter_m)
+    except (TypeError, ValueError):
+        raise ValueError(f"position_jitter_m must be a number of metres, got {jitter_m!r}") from None
+    if not 0.0 <= jitter <= MAX_POSITION_JITTER_M:  # also refuses nan
+        raise ValueError(f"position_jitter_m must be within 0..{MAX_POSITION_JITTER_M} m, got {jitter}")
+    return jitter
+
+
 class BoxLiftEnv(gym.Env):
     """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
 
@@ -120,7 +133,7 @@ class BoxLiftEnv(gym.Env):
             raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
         self.render_mode = render_mode
         self.episode_steps = int(episode_steps or robot_cls.episode_steps)
-        self.position_jitter_m = float(position_jitter_m)
+        self.position_jitter_m = checked_position_jitter(position_jitter_m)
         # JSONL file that gets one line per finished episode (seed, condition, outcome): LeRobot's
         # eval loop keeps only `is_success`, the reproduction needs the paper's outcome classes.
         self.outcome_log = Path(outcome_log) if outcome_log else None

@@ -31,6 +31,8 @@ class SimRobotConfig(RobotConfig):
             (negative: clear of them; None: `envs.expert.EASED_GRIP_DEPTH_M`, 3 mm).
         guarded_close: the scripted demonstrator reaches a pre-grasp pose fixed on the table and
             closes each hand until its palm meets the box (TOMM; `lerobot-hdpl collect --guarded-close`).
+        position_jitter_m: box placement noise per episode, uniform on each horizontal axis (None:
+            the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
     """
 
     task: str = "taught"
@@ -42,6 +44,7 @@ class SimRobotConfig(RobotConfig):
     ease_grip: bool = False
     eased_grip_depth_m: float | None = None
     guarded_close: bool = False
+    position_jitter_m: float | None = None
 
 
 @dataclass

@@ -13,7 +13,8 @@ With `lerobot-record` the dataset's episodes are cut by `--dataset.episode_time_
 up with real time; `lerobot-hdpl collect` records the exact protocol without that caveat.
 `lerobot-replay` of episode k of a collect dataset starts the sim exactly as recorded with
 `--robot.seed=<seed> --robot.condition_index=<condition_index> --robot.repetition=<repetition>`
-(the values of episode k in meta/hdpl_protocol.json).
+(the values of episode k in meta/hdpl_protocol.json), plus `--robot.position_jitter_m=<placement_jitter_m>`
+for a dataset recorded with `collect --placement-jitter-mm`.
 """
 
 from __future__ import annotations
@@ -75,9 +76,11 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
 
         import lerobot_hdpl.envs  # noqa: F401  (registers the gym ids)
 
+        # the env's own placement noise unless the config names one
+        jitter = {} if self.config.position_jitter_m is None else {"position_jitter_m": self.config.position_jitter_m}
         env = gym.make(self.gym_id, task=self.config.task, ease_grip=self.config.ease_grip,
                        eased_grip_depth_m=self.config.eased_grip_depth_m, guarded_close=self.config.guarded_close,
-                       disable_env_checker=True)
+                       disable_env_checker=True, **jitter)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
             env.close()
