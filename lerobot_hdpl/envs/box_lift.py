@@ -39,7 +39,7 @@ PHYSICS_STEPS_PER_TICK = int(round(1.0 / LOW_LEVEL_RATE_HZ / PHYSICS_TIMESTEP_S)
 DEFAULT_POSITION_JITTER_M = 0.005
 """Box placement noise (uniform, each horizontal axis) per episode, like a person putting it on a mark."""
 MAX_POSITION_JITTER_M = 0.05
-"""Placement noise beyond this would let the table positions (5 cm apart) swap places."""
+"""At this the placements around neighbouring table marks (5 cm apart) already overlap by half."""
 REST_HEIGHT_EPS_M = 0.0005
 """The box is placed this far above the table so it settles without initial penetration."""
 
