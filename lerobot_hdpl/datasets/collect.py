@@ -118,19 +118,10 @@ def recorded_setting(root: Path, key: str) -> object | None:
     return json.loads(sidecar.read_text()).get(key, RECORD_DEFAULTS.get(key))
 
 
-def eased_grip_depth_m(args: argparse.Namespace) -> float:
-    """`--eased-grip-depth-mm` in metres: what the demonstrations are recorded with, and recorded as
-    (without the flag: the demonstrator's own, `RECORD_DEFAULTS`, = `envs.expert.EASED_GRIP_DEPTH_M`)."""
-    if args.eased_grip_depth_mm is None:
-        return RECORD_DEFAULTS["eased_grip_depth_m"]
-    return args.eased_grip_depth_mm / 1000
-
-
-def placement_jitter_m(args: argparse.Namespace) -> float:
-    """`--placement-jitter-mm` in metres (without the flag: the env's own, `RECORD_DEFAULTS`)."""
-    if args.placement_jitter_mm is None:
-        return RECORD_DEFAULTS["placement_jitter_m"]
-    return args.placement_jitter_mm / 1000
+def metres(value_mm: float | None, default_m: float | None = None) -> float | None:
+    """A `--...-mm` flag's value in metres (`--eased-grip-depth-mm`, `--placement-jitter-mm`);
+    `default_m` where it was not given (the `RECORD_DEFAULTS` value: what the recording then uses)."""
+    return default_m if value_mm is None else value_mm / 1000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -318,8 +309,10 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
                 "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
-                "ease_grip": args.ease_grip, "eased_grip_depth_m": eased_grip_depth_m(args),
-                "guarded_close": args.guarded_close, "placement_jitter_m": placement_jitter_m(args)}
+                "ease_grip": args.ease_grip,
+                "eased_grip_depth_m": metres(args.eased_grip_depth_mm, RECORD_DEFAULTS["eased_grip_depth_m"]),
+                "guarded_close": args.guarded_close,
+                "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -427,7 +420,7 @@ def collect(args) -> int:
     except ValueError:
         raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}") from None
     # converted once; the sim gets it only when asked (it refuses a depth without --ease-grip)
-    asked_eased_grip_depth_m = None if args.eased_grip_depth_mm is None else eased_grip_depth_m(args)
+    asked_eased_grip_depth_m = metres(args.eased_grip_depth_mm)
     if asked_eased_grip_depth_m is not None:
         if not args.ease_grip:
             raise CollectError("--eased-grip-depth-mm sets the depth of the eased grip: it needs --ease-grip")
@@ -439,7 +432,7 @@ def collect(args) -> int:
     if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
     # checked here, before the sim starts: nothing is created
-    asked_jitter_m = None if args.placement_jitter_mm is None else placement_jitter_m(args)
+    asked_jitter_m = metres(args.placement_jitter_mm)
     if asked_jitter_m is not None:
         try:
             checked_position_jitter(asked_jitter_m)
