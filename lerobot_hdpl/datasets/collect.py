@@ -428,10 +428,10 @@ def collect(args) -> int:
             checked_eased_grip_depth(asked_eased_grip_depth_m, ease_grip=True)
         except ValueError as exc:
             raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
-    # asked of the robot, as the env asks, but before the sim starts: nothing is created
+    # asked of the robot, as the env asks, but before the sim starts: nothing is created (the
+    # placement jitter below likewise)
     if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
-    # checked here, before the sim starts: nothing is created
     asked_jitter_m = metres(args.placement_jitter_mm)
     if asked_jitter_m is not None:
         try:

@@ -95,7 +95,10 @@ def checked_eased_grip_depth(depth_m, ease_grip: bool) -> float:
 
 
 def checked_position_jitter(jitter_m) -> float:
-    """The box placement noise in metres; a clear error for anything but 0..MAX_POSITION_JITTER_M."""
+    """The box placement noise in metres (`DEFAULT_POSITION_JITTER_M` for None); a clear error for
+    anything but 0..MAX_POSITION_JITTER_M."""
+    if jitter_m is None:
+        return DEFAULT_POSITION_JITTER_M
     try:
         jitter = float(jitter_m)
     except (TypeError, ValueError):
@@ -116,7 +119,7 @@ class BoxLiftEnv(gym.Env):
         task: str | None = None,
         render_mode: str | None = "rgb_array",
         episode_steps: int | None = None,
-        position_jitter_m: float = DEFAULT_POSITION_JITTER_M,
+        position_jitter_m: float | None = DEFAULT_POSITION_JITTER_M,
         outcome_log: str | None = None,
         ease_grip: bool = False,
         squeeze_depth_m: tuple[float, float] | None = None,

@@ -76,11 +76,9 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
 
         import lerobot_hdpl.envs  # noqa: F401  (registers the gym ids)
 
-        # the env's own placement noise unless the config names one
-        jitter = {} if self.config.position_jitter_m is None else {"position_jitter_m": self.config.position_jitter_m}
         env = gym.make(self.gym_id, task=self.config.task, ease_grip=self.config.ease_grip,
                        eased_grip_depth_m=self.config.eased_grip_depth_m, guarded_close=self.config.guarded_close,
-                       disable_env_checker=True, **jitter)
+                       position_jitter_m=self.config.position_jitter_m, disable_env_checker=True)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
             env.close()
