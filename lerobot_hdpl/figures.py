@@ -30,9 +30,9 @@ states, attention points and predictions are kept:
 - grasps.md (and grasps.json): how each episode's two-hand grasp went (experiments/grasp_stats.py):
   when each hand lifts, how hard they squeeze and how high on the box's faces just before the box
   leaves the table, how much the commands shake while it is held, how close each hand came to its
-  box face; medians by outcome, beside the demonstrator's on the same seeds. Not a figure of the
-  paper; it tells a weak squeeze from a lift out of step, and hands that touched from hands that
-  stopped short.
+  box face and when it touched it; medians by outcome, beside the demonstrator's on the same seeds.
+  Not a figure of the paper; it tells a weak squeeze from a lift out of step, and hands that touched
+  (early or late) from hands that stopped short.
 - points_vs_box.png (and points_vs_box.json): the first step's attention points of many resets
   over every condition (experiments/point_probe.py), drawn over each side's image and coloured by
   where the box stood, with how well they predict that: before touch the points are all the

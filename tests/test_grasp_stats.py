@@ -4,7 +4,16 @@ are drawn in the quick reproduction test, from real checkpoints)."""
 import numpy as np
 import pytest
 
-from lerobot_hdpl.experiments.grasp_stats import LIFT_DESCENT_M, LIFT_RISE_M, GraspTrace, by_outcome, lift_steps, markdown
+from lerobot_hdpl.experiments.grasp_stats import (
+    LIFT_DESCENT_M,
+    LIFT_RISE_M,
+    TOUCH_GAP_M,
+    GraspTrace,
+    by_outcome,
+    lift_steps,
+    markdown,
+    touch_steps,
+)
 
 
 def _hand(start: float, low: float, down_at: int, up_at: int, steps: int = 100) -> np.ndarray:
@@ -32,6 +41,13 @@ def test_a_hand_that_never_went_down_to_the_box_has_not_lifted():
     # A dip shallower than LIFT_DESCENT_M is not a reach to the box either.
     shallow = _hand(0.27, 0.27 - LIFT_DESCENT_M / 2, down_at=30, up_at=50)
     assert lift_steps(np.stack([shallow, shallow, np.zeros(100)], axis=1)) == [None, None]
+
+
+def test_touch_steps_finds_each_hand_at_its_face_or_none():
+    closing = np.array([0.05, 0.02, 0.002, 0.0008, -0.004, -0.012])  # within 1 mm of its face on step 3
+    stops_short = np.full(6, 0.014)  # held 14 mm outside, as the 25 mm run's left hand right of centre
+    assert TOUCH_GAP_M == 0.001
+    assert touch_steps(np.stack([closing, stops_short], axis=1)) == [3, None]
 
 
 def _traced_expert_episode(env, seed: int, make_expert=None, edit_command=None) -> dict:
@@ -96,23 +112,27 @@ def test_the_grasp_numbers_tell_a_weak_squeeze_from_a_late_hand():
 
 
 def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
-    def row(outcome, lag, squeeze, left=10, right=12):
+    def row(outcome, lag, squeeze, left=10, right=12, touched=(5, 7)):
+        lag_of_touch = None if None in touched else touched[1] - touched[0]
         return {"outcome": outcome, "lift_steps": [left, right], "lift_lag_steps": lag, "box_up_step": 20,
                 "squeeze_n": squeeze, "palm_above_box_centre_cm": None, "command_jitter": 0.01,
-                "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0, "closest_face_gap_cm": [-1.0, -0.5]}
+                "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0, "closest_face_gap_cm": [-1.0, -0.5],
+                "touch_steps": list(touched), "touch_lag_steps": lag_of_touch}
 
-    rows = [row("fall", 2, [10.0, 20.0]), row("fall", 6, [30.0, 40.0]), row("fall", None, None, right=None),
-            row("success", 0, [33.0, 33.0])]
+    rows = [row("fall", 2, [10.0, 20.0]), row("fall", 6, [30.0, 40.0], touched=(5, 11)),
+            row("fall", None, None, right=None, touched=(None, 9)), row("success", 0, [33.0, 33.0])]
     summary = by_outcome(rows)
     assert summary["fall"]["episodes"] == 3 and summary["fall"]["one_hand_never_lifted"] == 1
     assert summary["fall"]["lift_lag_steps"] == 4.0
     assert summary["fall"]["squeeze_n"] == [20.0, 30.0]  # per hand, the two episodes that have it
     assert summary["fall"]["palm_above_box_centre_cm"] is None
     assert summary["success"]["one_hand_never_lifted"] == 0
+    assert summary["fall"]["touch_lag_steps"] == 4.0  # the two episodes where both touched: 2 and 6
+    assert summary["fall"]["hands_never_touched"] == [1, 0] and summary["success"]["hands_never_touched"] == [0, 0]
     table = markdown(rows, [row("success", 0, [33.0, 33.0])])
     assert "| policy | fall | 3 | 4 | 1 | 20 / 30 |" in table
     assert "| demonstrator | success | 1 | 0 | 0 | 33 / 33 |" in table
-    assert table.splitlines()[2].endswith("| 2 | -1 / -0.5 |")
+    assert table.splitlines()[2].endswith("| 2 | -1 / -0.5 | 4 | 1 / 0 |")
 
 
 def _tomm_grasp(planned_width_m: float | None = None) -> dict:
@@ -138,8 +158,10 @@ def test_the_closest_face_gap_tells_hands_that_touched_from_hands_closed_to_a_wi
     touched = _tomm_grasp()
     assert touched["outcome"] == "success"
     assert all(-3.0 < gap < -0.3 for gap in touched["closest_face_gap_cm"]), touched  # pressed past the faces
+    assert None not in touched["touch_steps"] and abs(touched["touch_lag_steps"]) <= 5  # together-ish
     # Planned for the taught 32 cm box: the targets stop 16 cm minus the 1.4-2.4 cm squeeze from the
     # centre, 2.6-3.6 cm outside the 22 cm box's faces (the hands get to about 2.5), and never touch it.
     short = _tomm_grasp(planned_width_m=0.32)
     assert short["outcome"] == "fail" and short["squeeze_n"] is None
     assert all(2.0 < gap < 4.5 for gap in short["closest_face_gap_cm"]), short
+    assert short["touch_steps"] == [None, None] and short["touch_lag_steps"] is None

@@ -16,7 +16,10 @@ one row per episode and `by_outcome` to medians per outcome:
   while held;
 - `closest_face_gap_cm`: how close each hand came to the box face on its side before the box left
   the table (negative: pressed past it), which tells hands that never closed to a box's width (the
-  1000-step TOMM policies on the untaught 22 cm box) from hands that touched it.
+  1000-step TOMM policies on the untaught 22 cm box) from hands that touched it;
+- `touch_steps`: the first step each hand is at its box face (within `TOUCH_GAP_M`) before the box
+  leaves the table, and `touch_lag_steps`: the right's minus the left's, which tell a hand that
+  stopped short (None) from one that got there late (the TOMM policies right of centre).
 """
 
 from __future__ import annotations
@@ -35,6 +38,9 @@ BOX_UP_M = 0.005
 """The box has left the table once its bottom face is this far above the table top."""
 BEFORE_UP_STEPS = 3
 """The squeeze is measured over this many control steps before the box leaves the table."""
+TOUCH_GAP_M = 0.001
+"""A hand touches its face once its hand point is this close outside it: where the TOMM palm's
+proximity first reads zero, the gap is 0.5-0.6 mm (the guarded-close demonstrator)."""
 
 
 def lift_steps(heights: np.ndarray) -> list[int | None]:
@@ -46,6 +52,12 @@ def lift_steps(heights: np.ndarray) -> list[int | None]:
         lifted = (z > lowest + LIFT_RISE_M) & (lowest < z[0] - LIFT_DESCENT_M)
         steps.append(int(np.argmax(lifted)) if lifted.any() else None)
     return steps
+
+
+def touch_steps(face_gaps: np.ndarray) -> list[int | None]:
+    """For each hand (columns of `face_gaps`, metres outside its face), the first step it is within
+    `TOUCH_GAP_M` of its face; None: never."""
+    return [int(np.argmax(at)) if at.any() else None for at in (face_gaps <= TOUCH_GAP_M).T]
 
 
 @dataclass
@@ -93,6 +105,9 @@ class GraspTrace:
         # the hands had to close to.
         approach = np.stack(self.face_gaps)[: up[0] if len(up) and up[0] > 0 else len(self.face_gaps)]
         row["closest_face_gap_cm"] = (100 * approach.min(axis=0)).round(1).tolist()
+        row["touch_steps"] = touch_steps(approach)
+        touch_left, touch_right = row["touch_steps"]
+        row["touch_lag_steps"] = None if touch_left is None or touch_right is None else touch_right - touch_left
         if len(up) and up[0] > 0:
             before = slice(max(0, up[0] - BEFORE_UP_STEPS), up[0])
             centre = heights[before, 2:3] + self.box_half_height_m
@@ -112,9 +127,10 @@ def by_outcome(rows: list[dict]) -> dict[str, dict]:
     for outcome in sorted({r["outcome"] for r in rows}):
         group = [r for r in rows if r["outcome"] == outcome]
         entry: dict = {"episodes": len(group),
-                       "one_hand_never_lifted": sum((r["lift_steps"][0] is None) != (r["lift_steps"][1] is None) for r in group)}
+                       "one_hand_never_lifted": sum((r["lift_steps"][0] is None) != (r["lift_steps"][1] is None) for r in group),
+                       "hands_never_touched": np.sum([[t is None for t in r["touch_steps"]] for r in group], axis=0).tolist()}
         for key in ("lift_lag_steps", "squeeze_n", "palm_above_box_centre_cm", "command_jitter", "max_tilt_deg",
-                    "max_hand_gap_cm", "closest_face_gap_cm"):
+                    "max_hand_gap_cm", "closest_face_gap_cm", "touch_lag_steps"):
             values = [r[key] for r in group if r[key] is not None]
             entry[key] = np.round(np.median(np.asarray(values, dtype=np.float64), axis=0), 4).tolist() if values else None
         summary[outcome] = entry
@@ -125,8 +141,9 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
     """The policy's medians by outcome, with the demonstrator's on the same seeds below."""
     header = ("| who | outcome | episodes | right lifts after left (steps) | one hand never lifts | squeeze before "
               "the box is up, L / R (N) | palms above box centre (cm) | command jitter | max tilt (deg) | max hand height gap (cm) | "
-              "closest to its box face before the lift, L / R (cm) |")
-    lines = [header, "|" + "---|" * 11]
+              "closest to its box face before the lift, L / R (cm) | right touches its face after left (steps) | "
+              "episodes a hand never touches, L / R |")
+    lines = [header, "|" + "---|" * 13]
 
     def cell(value):
         if value is None:
@@ -137,7 +154,8 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
         for outcome, e in by_outcome(rows).items():
             lines.append(f"| {who} | {outcome} | {e['episodes']} | {cell(e['lift_lag_steps'])} | {e['one_hand_never_lifted']} | "
                          f"{cell(e['squeeze_n'])} | {cell(e['palm_above_box_centre_cm'])} | {cell(e['command_jitter'])} | "
-                         f"{cell(e['max_tilt_deg'])} | {cell(e['max_hand_gap_cm'])} | {cell(e['closest_face_gap_cm'])} |")
+                         f"{cell(e['max_tilt_deg'])} | {cell(e['max_hand_gap_cm'])} | {cell(e['closest_face_gap_cm'])} | "
+                         f"{cell(e['touch_lag_steps'])} | {cell(e['hands_never_touched'])} |")
     return "\n".join(lines) + "\n"
 
 
