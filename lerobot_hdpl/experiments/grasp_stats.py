@@ -43,21 +43,29 @@ TOUCH_GAP_M = 0.001
 proximity first reads zero, the gap is 0.5-0.6 mm (the guarded-close demonstrator)."""
 
 
+def _first_steps(happened: np.ndarray) -> list[int | None]:
+    """For each hand (a column of `happened`, one row per step), the first step it is True; None: never."""
+    return [int(np.argmax(column)) if column.any() else None for column in happened.T]
+
+
+def _right_minus_left(steps: list[int | None]) -> int | None:
+    """How many steps after the left hand the right one did it (None unless both did)."""
+    left, right = steps
+    return None if left is None or right is None else right - left
+
+
 def lift_steps(heights: np.ndarray) -> list[int | None]:
     """For each hand (columns 0 and 1 of `heights`, metres), the first step it is `LIFT_RISE_M` above
     the lowest point it has come down to, once that is `LIFT_DESCENT_M` below its start; None: never."""
-    steps: list[int | None] = []
-    for z in heights[:, :2].T:
-        lowest = np.minimum.accumulate(z)
-        lifted = (z > lowest + LIFT_RISE_M) & (lowest < z[0] - LIFT_DESCENT_M)
-        steps.append(int(np.argmax(lifted)) if lifted.any() else None)
-    return steps
+    hands = heights[:, :2]
+    lowest = np.minimum.accumulate(hands, axis=0)
+    return _first_steps((hands > lowest + LIFT_RISE_M) & (lowest < hands[0] - LIFT_DESCENT_M))
 
 
 def touch_steps(face_gaps: np.ndarray) -> list[int | None]:
     """For each hand (columns of `face_gaps`, metres outside its face), the first step it is within
     `TOUCH_GAP_M` of its face; None: never."""
-    return [int(np.argmax(at)) if at.any() else None for at in (face_gaps <= TOUCH_GAP_M).T]
+    return _first_steps(face_gaps <= TOUCH_GAP_M)
 
 
 @dataclass
@@ -93,11 +101,10 @@ class GraspTrace:
     def summary(self, outcome: str) -> dict:
         """The episode in one row (None where the event it needs never happened)."""
         heights, forces = np.stack(self.heights), np.stack(self.hand_forces)
-        left, right = lift_steps(heights)
+        lifts = lift_steps(heights)
         up = np.flatnonzero(heights[:, 2] > BOX_UP_M)
         grasped = np.flatnonzero(self.both_grasped)
-        row = {"outcome": outcome, "lift_steps": [left, right],
-               "lift_lag_steps": None if left is None or right is None else right - left,
+        row = {"outcome": outcome, "lift_steps": lifts, "lift_lag_steps": _right_minus_left(lifts),
                "box_up_step": int(up[0]) if len(up) else None,
                "squeeze_n": None, "palm_above_box_centre_cm": None, "command_jitter": None,
                "max_tilt_deg": None, "max_hand_gap_cm": None}
@@ -106,8 +113,7 @@ class GraspTrace:
         approach = np.stack(self.face_gaps)[: up[0] if len(up) and up[0] > 0 else len(self.face_gaps)]
         row["closest_face_gap_cm"] = (100 * approach.min(axis=0)).round(1).tolist()
         row["touch_steps"] = touch_steps(approach)
-        touch_left, touch_right = row["touch_steps"]
-        row["touch_lag_steps"] = None if touch_left is None or touch_right is None else touch_right - touch_left
+        row["touch_lag_steps"] = _right_minus_left(row["touch_steps"])
         if len(up) and up[0] > 0:
             before = slice(max(0, up[0] - BEFORE_UP_STEPS), up[0])
             centre = heights[before, 2:3] + self.box_half_height_m
@@ -128,7 +134,7 @@ def by_outcome(rows: list[dict]) -> dict[str, dict]:
         group = [r for r in rows if r["outcome"] == outcome]
         entry: dict = {"episodes": len(group),
                        "one_hand_never_lifted": sum((r["lift_steps"][0] is None) != (r["lift_steps"][1] is None) for r in group),
-                       "hands_never_touched": np.sum([[t is None for t in r["touch_steps"]] for r in group], axis=0).tolist()}
+                       "hands_never_touched": [sum(r["touch_steps"][hand] is None for r in group) for hand in (0, 1)]}
         for key in ("lift_lag_steps", "squeeze_n", "palm_above_box_centre_cm", "command_jitter", "max_tilt_deg",
                     "max_hand_gap_cm", "closest_face_gap_cm", "touch_lag_steps"):
             values = [r[key] for r in group if r[key] is not None]
