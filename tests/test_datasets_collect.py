@@ -385,6 +385,29 @@ def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp
     assert not (tmp_path / "d").exists()  # nothing was recorded
 
 
+def test_a_close_hesitation_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
+    root = tmp_path / "hesitant"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png", "--guarded-close")
+    assert collect.run(_args(*common, "--episodes", "1", "--close-hesitation-steps", "10")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["close_hesitation_steps"] == 10.0 and record["episodes"][0]["outcome"] == "success"
+    # the same first episode closing without pauses: other commands once the close begins
+    steady = tmp_path / "steady"
+    assert collect.run(_args("--robot", "tomm", "--root", str(steady), "--storage", "png", "--guarded-close",
+                             "--episodes", "1")) == 0
+    assert not np.allclose(_arrays(LeRobotDataset(REPO, root=root), "action"),
+                           _arrays(LeRobotDataset(REPO, root=steady), "action"), atol=1e-3)
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "close_hesitation_steps: folder has 10.0, this command asks for 0.0" in capsys.readouterr().err
+    for bad, message in ((["--guarded-close", "--close-hesitation-steps", "12"],
+                          "--close-hesitation-steps: close_hesitation_steps must be within 0..10 steps, got 12.0"),
+                         (["--close-hesitation-steps", "4"], "--close-hesitation-steps pauses the guarded close: "
+                                                             "it needs --guarded-close")):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), *bad)) == 2
+        assert message in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 def test_a_placement_jitter_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
     from lerobot_hdpl.envs.box_lift import DEFAULT_POSITION_JITTER_M
 

@@ -476,6 +476,61 @@ def test_the_guarded_close_reaches_the_same_pose_for_every_box_and_stops_at_the_
     assert np.abs(narrow[close_narrow + 10] - wide[close_wide + 10]).max() > 0.01  # the close finds each box
 
 
+def test_a_hesitant_close_waits_stops_and_still_ends_at_the_touch():
+    """`close_hesitation_steps`: each hand holds at its pre-grasp pose, closes at a steady speed,
+    stops part-way, goes on at the same speed and ends at the touch (proximity ~0, not pressing);
+    the episode succeeds, and over seeds the hands start their closes further out of step than
+    without the pauses. Without it the plan is the one recorded before the option existed."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    hesitation = 10.0
+    env = TommBoxLiftEnv(task="box_22cm", guarded_close=True, close_hesitation_steps=hesitation, render_mode=None)
+    ep = run_expert_episode(env, seed=3, options={"condition_index": 0})
+    assert ep.outcome == "success"
+    states = np.asarray(ep.states)
+    for k, traj in enumerate(env.expert.trajectories):
+        t_close, t_go, t_stopped, t_going, t_touch = traj.steps[4:9]
+        assert t_go - t_close <= hesitation and t_going - t_stopped <= hesitation
+        pre, stopped, touch = traj.values[4], traj.values[6], traj.values[8]
+        for t in range(int(np.ceil(t_close)), int(t_go) + 1):
+            np.testing.assert_array_equal(traj(t), pre)  # waiting before the close
+        for t in range(int(np.ceil(t_stopped)), int(t_going) + 1):
+            np.testing.assert_array_equal(traj(t), stopped)  # stopped part-way
+        before_stop = np.linalg.norm(stopped - pre) / (t_stopped - t_go)
+        after_stop = np.linalg.norm(touch - stopped) / (t_touch - t_going)
+        assert before_stop == pytest.approx(after_stop)  # the same steady close on both sides of the stop
+        prox, force = states[int(t_touch) + 2, 5 * k + 4], states[int(t_touch) + 2, 5 * k + 3]
+        assert prox < 0.004 and force < 2.0, (k, prox, force)  # at the face, not pressing
+
+    def start_lags(env, go_keyframe):
+        """Right hand's close start minus the left's, over 48 seeds."""
+        lags = []
+        for seed in range(48):
+            env.reset(seed=seed)
+            left, right = env.expert.trajectories
+            lags.append(right.steps[go_keyframe] - left.steps[go_keyframe])
+        return np.asarray(lags)
+
+    steady = TommBoxLiftEnv(task="box_22cm", guarded_close=True, render_mode=None)
+    assert start_lags(env, 5).std() > 1.2 * start_lags(steady, 4).std()
+    unasked = TommBoxLiftEnv(task="box_22cm", guarded_close=True, close_hesitation_steps=0, render_mode=None)
+    steady.reset(seed=5), unasked.reset(seed=5)
+    for a, b in zip(steady.expert.trajectories, unasked.expert.trajectories, strict=True):
+        np.testing.assert_array_equal(a.steps, b.steps)
+        np.testing.assert_array_equal(a.values, b.values)
+    for e in (env, steady, unasked):
+        e.close()
+
+
+@pytest.mark.parametrize(("hesitation", "guarded", "match"), [(-1, True, "within 0..10"), (11, True, "within 0..10"),
+                                                            (float("nan"), True, "within"),
+                                                            ("long", True, "a number of control steps"),
+                                                            (5, False, "needs guarded_close")])
+def test_a_bad_close_hesitation_is_refused_by_name(hesitation, guarded, match):
+    with pytest.raises(ValueError, match=f"close_hesitation_steps.*{match}"):
+        TommBoxLiftEnv(task="box_22cm", guarded_close=guarded, close_hesitation_steps=hesitation, render_mode=None)
+
+
 def test_guarded_close_is_refused_where_the_demonstrator_has_none():
     with pytest.raises(ValueError, match="guarded_close.*airec"):
         ENVS["airec"](task="cardboard", guarded_close=True, render_mode=None)

@@ -556,7 +556,8 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
     for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"], ["--ease-grip", "--eased-grip-depth-mm", "-5"],
-                  ["--guarded-close"], ["--placement-jitter-mm", "25"]):
+                  ["--guarded-close"], ["--placement-jitter-mm", "25"],
+                  ["--guarded-close", "--close-hesitation-steps", "10"]):
         with pytest.raises(Recorded):
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
     assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
@@ -566,3 +567,5 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert "--eased-grip-depth-mm" not in commands[2] and commands[3][-3:] == ["--ease-grip", "--eased-grip-depth-mm", "-5.0"]
     assert "--guarded-close" not in sum(commands[:4], []) and commands[4][-1] == "--guarded-close"
     assert "--placement-jitter-mm" not in sum(commands[:5], []) and commands[5][-2:] == ["--placement-jitter-mm", "25.0"]
+    assert "--close-hesitation-steps" not in sum(commands[:6], [])
+    assert commands[6][-3:] == ["--guarded-close", "--close-hesitation-steps", "10.0"]

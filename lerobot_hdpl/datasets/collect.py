@@ -28,6 +28,10 @@ back. A demonstration the noise makes fail is retried like any other.
 whatever box stands where, and closes each hand at a steady speed until its palm meets the face
 (`BoxLiftEnv.guarded_close`): the close ends at the touch the palm senses, not at a time.
 
+`--close-hesitation-steps H` (with `--guarded-close`) has each hand wait up to H control steps
+before its close and stop up to H steps part-way through it, each pause drawn on its own, as a
+teleoperator hesitates: the hands close late, out of step, and the first one waits at its face.
+
 `--placement-jitter-mm MM` places each demonstration's box up to MM from its table mark on each
 horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
 states spread wider around each position, as a person placing the box less carefully would make them.
@@ -63,7 +67,7 @@ RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
-                   "placement_jitter_m": 0.005}
+                   "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -152,6 +156,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="TOMM: the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
                              "its position, and closes each hand until its palm meets the face, so that the close ends "
                              "at a touch the palm senses (default: it reaches the box's faces from their true pose)")
+    parser.add_argument("--close-hesitation-steps", type=float, default=0.0,
+                        help="with --guarded-close: each hand waits up to this many control steps before its close "
+                             "and stops up to as long part-way through it, each pause drawn on its own (default 0: "
+                             "no pauses; at most 10)")
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="place each demonstration's box up to this far from its table mark, uniform on each "
                              "horizontal axis (default 5, as the evaluation places it; at most 50)")
@@ -312,6 +320,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "ease_grip": args.ease_grip,
                 "eased_grip_depth_m": metres(args.eased_grip_depth_mm, RECORD_DEFAULTS["eased_grip_depth_m"]),
                 "guarded_close": args.guarded_close,
+                "close_hesitation_steps": args.close_hesitation_steps,
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
     existing = describe_existing(root)
     if existing is None:
@@ -403,7 +412,7 @@ def collect(args) -> int:
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
     from lerobot_hdpl.envs import ENVS
-    from lerobot_hdpl.envs.box_lift import checked_eased_grip_depth, checked_position_jitter
+    from lerobot_hdpl.envs.box_lift import checked_close_hesitation, checked_eased_grip_depth, checked_position_jitter
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -432,6 +441,12 @@ def collect(args) -> int:
     # placement jitter below likewise)
     if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
+    if args.close_hesitation_steps and not args.guarded_close:
+        raise CollectError("--close-hesitation-steps pauses the guarded close: it needs --guarded-close")
+    try:
+        checked_close_hesitation(args.close_hesitation_steps, args.guarded_close)
+    except ValueError as exc:
+        raise CollectError(f"--close-hesitation-steps: {exc}") from None
     asked_jitter_m = metres(args.placement_jitter_mm)
     if asked_jitter_m is not None:
         try:
@@ -451,6 +466,7 @@ def collect(args) -> int:
                                                   ease_grip=args.ease_grip,
                                                   eased_grip_depth_m=asked_eased_grip_depth_m,
                                                   guarded_close=args.guarded_close,
+                                                  close_hesitation_steps=args.close_hesitation_steps,
                                                   position_jitter_m=asked_jitter_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()

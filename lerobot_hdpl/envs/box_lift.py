@@ -108,6 +108,25 @@ def checked_position_jitter(jitter_m) -> float:
     return jitter
 
 
+MAX_CLOSE_HESITATION_STEPS = 10.0
+"""Two pauses this long per hand still fit TOMM's guarded-close plan inside its 180-step episode."""
+
+
+def checked_close_hesitation(steps, guarded_close: bool) -> float:
+    """The longest pause, in control steps, of the guarded close's hesitations (0: none); a clear
+    error for anything but 0..MAX_CLOSE_HESITATION_STEPS, or a pause without `guarded_close`."""
+    try:
+        hesitation = float(steps or 0.0)
+    except (TypeError, ValueError):
+        raise ValueError(f"close_hesitation_steps must be a number of control steps, got {steps!r}") from None
+    if not 0.0 <= hesitation <= MAX_CLOSE_HESITATION_STEPS:  # also refuses nan
+        raise ValueError(f"close_hesitation_steps must be within 0..{MAX_CLOSE_HESITATION_STEPS:g} steps, "
+                         f"got {hesitation}")
+    if hesitation and not guarded_close:
+        raise ValueError("close_hesitation_steps pauses the guarded close: it needs guarded_close=True")
+    return hesitation
+
+
 class BoxLiftEnv(gym.Env):
     """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
 
@@ -125,6 +144,7 @@ class BoxLiftEnv(gym.Env):
         squeeze_depth_m: tuple[float, float] | None = None,
         eased_grip_depth_m: float | None = None,
         guarded_close: bool = False,
+        close_hesitation_steps: float = 0.0,
         **box_overrides,
     ):
         super().__init__()
@@ -154,6 +174,11 @@ class BoxLiftEnv(gym.Env):
         if guarded_close and not robot_cls.supports_guarded_close:
             raise ValueError(f"guarded_close: the {robot_cls.name} demonstrator has no guarded close (TOMM only)")
         self.guarded_close = bool(guarded_close)
+        # With guarded_close: each hand pauses up to this many steps before its close and again
+        # part-way through it, each pause drawn on its own, as a teleoperator hesitates. Closing
+        # late, stopping short and waiting at a face for the other hand are then in the data, and a
+        # close that ends at a time rather than at the touch does not fit it.
+        self.close_hesitation_steps = checked_close_hesitation(close_hesitation_steps, self.guarded_close)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -211,6 +211,8 @@ class TommExpert(Expert):
     where the palms meet the 20 cm deep side faces at every position."""
     GUARDED_CLOSE_SPEED_M = (0.008, 0.012)
     """With `guarded_close`: each hand's closing speed per control step, one draw per episode."""
+    CLOSE_PAUSE_AT = (0.2, 0.8)
+    """With `close_hesitation_steps`: where along its close each hand stops, as a fraction of the way."""
 
     def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
         if env.guarded_close:
@@ -299,6 +301,11 @@ class TommExpert(Expert):
         in `_plan`. Nothing before the touch depends on where the box stands or how wide it is, and
         the close ends at the touch, not at a time, so a policy can learn it from the palm's
         proximity and force.
+
+        With `BoxLiftEnv.close_hesitation_steps` H > 0 each hand also waits up to H steps at its
+        pre-grasp pose before it closes and stops for up to H steps part-way through the close
+        (`CLOSE_PAUSE_AT`), every pause drawn on its own: the hands start, stop and arrive out of
+        step, and the first one there waits at its face.
         """
         u = rng.uniform
         c = env.condition
@@ -323,9 +330,12 @@ class TommExpert(Expert):
             t_start = t_reach0 + u(0, 4)
             t_pre = t_start + u(20, 28)
             t_close = t_pre + u(1, 3)
-            t_touch = t_close + gap / speed
-            plans.append((home, via, pre, touch, out, t_start, t_pre, t_close, t_touch))
-        t_contact = max(p[8] for p in plans) + u(2, 4)  # both palms on their faces, still
+            close_steps, close_values = [t_close, t_close + gap / speed], [pre, touch]
+            if env.close_hesitation_steps:  # drawn only then: the episodes recorded without it stay as they were
+                close_steps, close_values = self._hesitant_close(t_close, gap / speed, pre, touch, u,
+                                                                 env.close_hesitation_steps)
+            plans.append((home, via, pre, touch, out, t_start, t_pre, close_steps, close_values))
+        t_contact = max(p[7][-1] for p in plans) + u(2, 4)  # both palms on their faces, still
         t_pressed = t_contact + u(3, 5)
         t_squeezed = t_pressed + u(3, 6)
         after = self._after_the_squeeze(t_squeezed, u)
@@ -333,18 +343,31 @@ class TommExpert(Expert):
         if t_release > EPISODE_STEPS - 4:
             raise ValueError(f"guarded close: the plan lets go at step {t_release:.0f} of {EPISODE_STEPS}")
         keyframes = []
-        for home, via, pre, touch, out, t_start, t_pre, t_close, t_touch in plans:
+        for home, via, pre, touch, out, t_start, t_pre, close_steps, close_values in plans:
             squeeze = touch - out * depth
-            steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, t_close, t_touch, t_contact, t_pressed,
+            steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, *close_steps, t_contact, t_pressed,
                      t_squeezed, *after]
-            values = [home, home, via, pre, pre, touch, touch, squeeze, squeeze,
+            values = [home, home, via, pre, *close_values, touch, squeeze, squeeze,
                       *self._lift_and_release(env, squeeze, pre, out, depth, lift), home]
-            keyframes.append(KeyframeTrajectory(steps, values, linear_segments=(4,)))  # 4: the close
+            # from keyframe 4 on, the close at a steady speed (a pause is held either way)
+            close = tuple(range(4, 4 + len(close_steps) - 1))
+            keyframes.append(KeyframeTrajectory(steps, values, linear_segments=close))
         self.trajectories = keyframes
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
                             "release": t_settle, "retract": t_release}
         self.squeeze_depth_m = depth
         self.lift_height_m = lift
+
+    @classmethod
+    def _hesitant_close(cls, t_close: float, duration: float, pre: np.ndarray, touch: np.ndarray, u,
+                        hesitation: float) -> tuple[list[float], list[np.ndarray]]:
+        """The close's keyframes with a wait before it and a stop part-way: pre, pre, stopped,
+        stopped, touch (the same speed as without them, only later)."""
+        wait, stop, at = u(0, hesitation), u(0, hesitation), u(*cls.CLOSE_PAUSE_AT)
+        t_go = t_close + wait
+        t_stopped = t_go + at * duration
+        stopped = pre + (touch - pre) * at
+        return [t_close, t_go, t_stopped, t_stopped + stop, t_go + stop + duration], [pre, pre, stopped, stopped, touch]
 
     def action(self, step: int) -> np.ndarray:
         # The command for step `step` is where the hand should be one period later.

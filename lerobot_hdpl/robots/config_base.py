@@ -31,6 +31,8 @@ class SimRobotConfig(RobotConfig):
             (negative: clear of them; None: `envs.expert.EASED_GRIP_DEPTH_M`, 3 mm).
         guarded_close: the scripted demonstrator reaches a pre-grasp pose fixed on the table and
             closes each hand until its palm meets the box (TOMM; `lerobot-hdpl collect --guarded-close`).
+        close_hesitation_steps: with `guarded_close`, each hand's pauses before and within its close
+            last up to this many control steps (0: none; `lerobot-hdpl collect --close-hesitation-steps`).
         position_jitter_m: box placement noise per episode, uniform on each horizontal axis (None:
             the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
     """
@@ -44,6 +46,7 @@ class SimRobotConfig(RobotConfig):
     ease_grip: bool = False
     eased_grip_depth_m: float | None = None
     guarded_close: bool = False
+    close_hesitation_steps: float = 0.0
     position_jitter_m: float | None = None
 
 
