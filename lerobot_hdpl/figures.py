@@ -235,7 +235,8 @@ SENSING_RANGE_M = {"tomm": PROXIMITY_RANGE_M}
 """How far a palm senses a face before touching it, per robot (AIREC's hands have touch only)."""
 
 
-def _gap_panel(trace: GraspTrace, title: str, sensing_m: float | None) -> np.ndarray:
+def face_gap_panel(trace: GraspTrace, title: str, sensing_m: float | None) -> np.ndarray:
+    """Each hand's distance outside its box face over one episode (`lerobot-hdpl hold` draws it too)."""
     gaps_cm = np.clip(100 * np.stack(trace.face_gaps), *FACE_GAP_AXIS_CM)
     t = np.arange(len(gaps_cm))
     series = [(t, np.zeros(len(t)), "box face", (0, 0, 0), True)]
@@ -253,8 +254,8 @@ def fig_face_gaps(runs: list[Rollout], demonstrations: dict, untaught: str, robo
         demonstration, outcome = demonstrations[run.task, run.seed]
         where = f"box y {100 * run.grasp.box_start_y_m:+.0f} cm"
         rows.append(hstack([
-            _gap_panel(run.grasp, f"policy, {run.task} seed {run.seed}, {where}: {run.outcome}", sensing_m),
-            _gap_panel(demonstration, f"demonstrator, same seed: {outcome}", sensing_m),
+            face_gap_panel(run.grasp, f"policy, {run.task} seed {run.seed}, {where}: {run.outcome}", sensing_m),
+            face_gap_panel(demonstration, f"demonstrator, same seed: {outcome}", sensing_m),
         ]))
     return vstack(rows)
 

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import torch
 
 from lerobot_hdpl.envs.configs import AirecEnv, TommEnv
@@ -22,6 +23,10 @@ GYM_IDS = {"tomm": TommEnv.GYM_ID, "airec": AirecEnv.GYM_ID}
 StepHook = Callable[[dict, dict, float, gym.Env], None]
 """Called after each control step's action is computed, before it is sent, with (env observation,
 pre-processed batch, seconds the step took, the unwrapped env: privileged state such as hand heights)."""
+
+CommandFilter = Callable[[np.ndarray, dict, int], np.ndarray]
+"""Called with (the policy's command, the env observation it came from, the control step); returns
+the command to send instead: a disturbance of the commands, such as experiments.hand_hold.HandHold."""
 
 
 def load_policy(path: Path):
@@ -40,12 +45,14 @@ def load_policy(path: Path):
 
 @torch.no_grad()
 def run_episode(policy, preprocessor, postprocessor, robot: str, task: str, seed: int,
-                on_step: StepHook | None = None, warm_up: bool = False) -> tuple[dict, list[str]]:
+                on_step: StepHook | None = None, warm_up: bool = False,
+                command_filter: CommandFilter | None = None) -> tuple[dict, list[str]]:
     """One episode from `env.reset(seed)`; returns the env's last info and its state names.
 
     A control step is pre-processor, `select_action` and post-processor, the part a robot's loop
     waits for; `warm_up` makes one untimed call first (a freshly loaded model's first forward pays
-    one-off allocation costs) and resets the policy after it.
+    one-off allocation costs) and resets the policy after it. `command_filter`, outside the timed
+    part, changes what is sent.
     """
     from lerobot.envs.utils import preprocess_observation
 
@@ -56,7 +63,7 @@ def run_episode(policy, preprocessor, postprocessor, robot: str, task: str, seed
             policy.reset()
             postprocessor(policy.select_action(preprocessor(preprocess_observation(obs))))
         policy.reset()
-        done = False
+        done, step = False, 0
         while not done:
             start = time.perf_counter()
             batch = preprocessor(preprocess_observation(obs))
@@ -64,8 +71,11 @@ def run_episode(policy, preprocessor, postprocessor, robot: str, task: str, seed
             elapsed = time.perf_counter() - start
             if on_step is not None:
                 on_step(obs, batch, elapsed, env.unwrapped)
-            obs, _, terminated, truncated, info = env.step(action[0].numpy())
-            done = terminated or truncated
+            command = action[0].numpy()
+            if command_filter is not None:
+                command = command_filter(command, obs, step)
+            obs, _, terminated, truncated, info = env.step(command)
+            done, step = terminated or truncated, step + 1
         return info, list(env.unwrapped.state_names)
     finally:
         env.close()

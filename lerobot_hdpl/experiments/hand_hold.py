@@ -1,0 +1,160 @@
+"""`lerobot-hdpl hold`: one hand held still for a moment in closed loop. Is the close paced by touch?
+
+    lerobot-hdpl hold --policy CKPT --robot tomm [--task box_22cm] --hand right --from-step 36 --steps 3
+        [--seeds 1000 1001 1003 1004] [--out DIR]
+
+Each seed runs twice, as `lerobot-eval` runs the policy (experiments/closed_loop.py): once as it
+is, and once with one hand's commands replaced, for `--steps` control steps from `--from-step`,
+by where that hand was measured when the hold began, so that it stays put while the other hand
+and the policy's memory go on; then the policy drives it again. A close that ends at the touch the
+palm senses is only delayed by a short hold; one paced by the demonstrations' timing, coupled
+across the hands, is not made up for (docs/investigations.md, "Tested: one hand held still").
+
+Writes hold.json (every run), hold.md (per seed: outcome, each hand's touch step and closest gap
+to its box face, without and with the hold) and hold.png (each hand's gap to its face, both
+runs side by side, one row per seed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+HANDS = ("left", "right")
+
+
+@dataclass
+class HandHold:
+    """A command filter (`closed_loop.CommandFilter`): one hand's commands held at its measured
+    position for `steps` control steps from `from_step`; everything else passes through."""
+
+    command_index: list[int]
+    """The action entries of the held hand."""
+    state_index: list[int]
+    """The observation.state entries measuring those, in the same order."""
+    from_step: int
+    """The first control step whose command is replaced."""
+    steps: int
+    """How many control steps the hand is held."""
+    held_at: np.ndarray | None = None
+    """The measured position the hand is held at (None until the hold begins)."""
+    sent: list[np.ndarray] = field(default_factory=list)
+    """The held hand's commands as sent, one per control step."""
+
+    @classmethod
+    def for_hand(cls, hand: str, action_names: list[str], state_names: list[str], from_step: int,
+                 steps: int) -> HandHold:
+        """The hold of `hand` ('left' or 'right'): its commands are the action entries named
+        `<hand>_...`, each matched to the state entry of the same name (TOMM: the hand's x, y, z;
+        AIREC: its joints)."""
+        if hand not in HANDS:
+            raise ValueError(f"hand must be one of {HANDS}, got {hand!r}")
+        if from_step < 0 or steps < 1:
+            raise ValueError(f"a hold needs from_step >= 0 and steps >= 1, got from_step={from_step}, steps={steps}")
+        commands = [i for i, name in enumerate(action_names) if name.startswith(f"{hand}_")]
+        missing = [action_names[i] for i in commands if action_names[i] not in state_names]
+        if not commands or missing:
+            raise ValueError(f"cannot hold the {hand} hand: its commands {[action_names[i] for i in commands]} "
+                             f"need state entries of the same names (missing: {missing or 'all'})")
+        return cls(commands, [state_names.index(action_names[i]) for i in commands], from_step, steps)
+
+    def holding(self, step: int) -> bool:
+        return self.from_step <= step < self.from_step + self.steps
+
+    def __call__(self, command: np.ndarray, obs: dict, step: int) -> np.ndarray:
+        if self.holding(step):
+            if self.held_at is None:
+                self.held_at = np.asarray(obs["agent_pos"], dtype=command.dtype)[self.state_index].copy()
+            command = command.copy()
+            command[self.command_index] = self.held_at
+        self.sent.append(command[self.command_index].copy())
+        return command
+
+
+def held_episode(policy, pre, post, robot: str, task: str, seed: int, hold: HandHold | None):
+    """One closed-loop episode, with `hold` if given: (outcome, the grasp trace, its summary row)."""
+    from lerobot_hdpl.experiments.closed_loop import run_episode
+    from lerobot_hdpl.experiments.grasp_stats import GraspTrace
+
+    trace = GraspTrace()
+    info, _ = run_episode(policy, pre, post, robot, task, seed, on_step=lambda obs, batch, s, env: trace.keep(env),
+                          command_filter=hold)
+    outcome = info["outcome"]
+    return outcome, trace, trace.summary(outcome) | {"position_index": int(info["condition"]["position_index"])}
+
+
+def _cells(row: dict) -> str:
+    touch = "/".join("-" if t is None else str(t) for t in row["touch_steps"])
+    return f"{row['outcome']} | {touch} | {'/'.join(f'{g:.1f}' for g in row['closest_face_gap_cm'])}"
+
+
+def markdown(result: dict) -> str:
+    hold = result["hold"]
+    lines = [f"# {hold['hand']} hand held {hold['steps']} steps from step {hold['from_step']}: "
+             f"{result['robot']} {result['task']}", "",
+             f"Policy: `{result['policy']}`. Touch: the first step each hand is within 1 mm of its face "
+             "(left/right; - never); closest: each hand's closest gap to its face before the lift, cm.", "",
+             "| seed | position | as it is | touch | closest cm | held | touch | closest cm |",
+             "|---|---|---|---|---|---|---|---|"]
+    for row in result["seeds"]:
+        lines.append(f"| {row['seed']} | {row['position_index']} | {_cells(row['unheld'])} | {_cells(row['held'])} |")
+    counts = {k: sum(r[k]["outcome"] == "success" for r in result["seeds"]) for k in ("unheld", "held")}
+    lines += ["", f"Successes: {counts['unheld']} of {len(result['seeds'])} as it is, {counts['held']} held."]
+    return "\n".join(lines) + "\n"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", type=Path, required=True, help="a trained checkpoint (pretrained_model folder)")
+    parser.add_argument("--robot", choices=["airec", "tomm"], required=True, help="which sim to run in")
+    parser.add_argument("--task", default=None, help="env task (default: the robot's untaught test condition)")
+    parser.add_argument("--hand", choices=HANDS, required=True, help="which hand to hold")
+    parser.add_argument("--from-step", type=int, required=True, help="the first control step of the hold")
+    parser.add_argument("--steps", type=int, default=3, help="how many control steps (0.1 s each) to hold it")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1000, 1001, 1003, 1004],
+                        help="env seeds, each run without and with the hold (default: lerobot-eval's seeds 1000-1004 "
+                             "that do not stand right of centre)")
+    parser.add_argument("--out", type=Path, default=Path("outputs/hold"), help="output folder")
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch
+    from tqdm import tqdm
+
+    from lerobot_hdpl.envs import ENVS
+    from lerobot_hdpl.experiments.closed_loop import load_policy
+    from lerobot_hdpl.experiments.plots import hstack, save_png, vstack
+    from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
+    from lerobot_hdpl.figures import SENSING_RANGE_M, face_gap_panel
+
+    task = args.task or UNTAUGHT_TASK[args.robot]
+    robot_cls = ENVS[args.robot].robot_cls
+    # checked before the policy loads: a bad hold is refused at once
+    HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names), args.from_step, args.steps)
+    torch.set_num_threads(1)  # batch-1 steps of these small models run fastest on one thread
+    policy, pre, post = load_policy(args.policy)
+    rows, panels = [], []
+    for seed in tqdm(args.seeds, desc=f"hold {args.hand} hand {args.steps} steps from {args.from_step}", unit="seed"):
+        hold = HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names),
+                                 args.from_step, args.steps)
+        outcome, trace, unheld = held_episode(policy, pre, post, args.robot, task, seed, None)
+        held_outcome, held_trace, held = held_episode(policy, pre, post, args.robot, task, seed, hold)
+        held["held_at"] = None if hold.held_at is None else hold.held_at.round(4).tolist()
+        rows.append({"seed": seed, "position_index": unheld["position_index"], "unheld": unheld, "held": held})
+        window = f"steps {args.from_step}-{args.from_step + args.steps - 1}"
+        panels.append(hstack([
+            face_gap_panel(trace, f"seed {seed}, as it is: {outcome}", SENSING_RANGE_M.get(args.robot)),
+            face_gap_panel(held_trace, f"{args.hand} hand held {window}: {held_outcome}", SENSING_RANGE_M.get(args.robot)),
+        ]))
+    result = {"policy": str(args.policy), "robot": args.robot, "task": task,
+              "hold": {"hand": args.hand, "from_step": args.from_step, "steps": args.steps}, "seeds": rows}
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "hold.json").write_text(json.dumps(result, indent=2))
+    (args.out / "hold.md").write_text(markdown(result))
+    save_png(args.out / "hold.png", vstack(panels))
+    print((args.out / "hold.md").read_text())
+    print(f"[hold] {args.out / 'hold.md'} {args.out / 'hold.json'} {args.out / 'hold.png'}")
+    return 0
