@@ -213,6 +213,9 @@ def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_re
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "firm"))) == {
         "ease_grip": False, "guarded_close": False}
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) == {}
+    _collect_record(tmp_path / "hesitant", ease_grip=False, guarded_close=True, close_hesitation_steps=10.0)
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "d", str(tmp_path / "hesitant"))) == {
+        "ease_grip": False, "guarded_close": True, "close_hesitation_steps": 10.0}
 
 
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):

@@ -45,8 +45,8 @@ def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
 
 def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     """The box-lift env arguments that make its demonstrator record as the policy's training
-    demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`); {} where unknown: the
-    plain demonstrator."""
+    demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`, `close_hesitation_steps`);
+    {} where unknown: the plain demonstrator."""
     root = training_dataset(checkpoint)
     if root is None:
         return {}
@@ -54,6 +54,8 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
                 "guarded_close": bool(recorded_setting(root, "guarded_close"))}
     if settings["ease_grip"]:
         settings["eased_grip_depth_m"] = recorded_setting(root, "eased_grip_depth_m")
+    if settings["guarded_close"] and recorded_setting(root, "close_hesitation_steps"):
+        settings["close_hesitation_steps"] = float(recorded_setting(root, "close_hesitation_steps"))
     return settings
 
 
