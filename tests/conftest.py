@@ -21,3 +21,30 @@ def _isolated_sim_robot_registry():
             robot.disconnect()
         except Exception:  # already half torn down; the registry entry is gone either way
             pass
+
+
+@pytest.fixture(scope="session")
+def untrained_tomm_checkpoint():
+    """A maker of untrained hierarchical_sarnn checkpoints: `make(folder)` collects one TOMM episode
+    into `folder/ds` and saves a policy and processors built on its statistics into
+    `folder/policy`; returns (checkpoint, dataset root)."""
+
+    def make(folder):
+        from lerobot.configs.policies import PreTrainedConfig
+        from lerobot.datasets import LeRobotDatasetMetadata
+        from lerobot.policies.factory import make_policy, make_pre_post_processors
+
+        from lerobot_hdpl import cli
+        from lerobot_hdpl.datasets import collect
+
+        root = folder / "ds"
+        assert cli.main(["collect", "--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png",
+                         "--no-progress"]) == 0
+        meta = LeRobotDatasetMetadata(collect.default_repo_id("tomm"), root=root)
+        cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
+        ckpt = folder / "policy"
+        for part in (make_policy(cfg, ds_meta=meta), *make_pre_post_processors(cfg, dataset_stats=meta.stats)):
+            part.save_pretrained(ckpt)
+        return ckpt, root
+
+    return make

@@ -55,25 +55,8 @@ def test_a_hand_without_a_measured_twin_cannot_be_held():
 
 
 @pytest.fixture(scope="module")
-def untrained_checkpoint(tmp_path_factory):
-    """An untrained hierarchical_sarnn checkpoint made from one collected TOMM episode."""
-    from lerobot.configs.policies import PreTrainedConfig
-    from lerobot.datasets import LeRobotDatasetMetadata
-    from lerobot.policies.factory import make_policy, make_pre_post_processors
-
-    from lerobot_hdpl import cli
-    from lerobot_hdpl.datasets import collect
-
-    tmp = tmp_path_factory.mktemp("hold")
-    root = tmp / "ds"
-    assert cli.main(["collect", "--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png",
-                     "--no-progress"]) == 0
-    meta = LeRobotDatasetMetadata(collect.default_repo_id("tomm"), root=root)
-    cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
-    ckpt = tmp / "policy"
-    for part in (make_policy(cfg, ds_meta=meta), *make_pre_post_processors(cfg, dataset_stats=meta.stats)):
-        part.save_pretrained(ckpt)
-    return ckpt
+def untrained_checkpoint(tmp_path_factory, untrained_tomm_checkpoint):
+    return untrained_tomm_checkpoint(tmp_path_factory.mktemp("hold"))[0]
 
 
 def test_in_closed_loop_the_sim_gets_the_held_position(untrained_checkpoint):

@@ -97,25 +97,13 @@ def test_summary_counts_outcomes_per_phase_in_order():
     assert "| start | 0 | 1/1 | 0/1 | 0/1 | 1 | 1 | 0.0 | - | - |" in table
 
 
-def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path):
+def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path, untrained_tomm_checkpoint):
     """`lerobot-hdpl handover` on an untrained hierarchical_sarnn checkpoint made from a collect dataset."""
     import json
 
-    from lerobot.configs.policies import PreTrainedConfig
-    from lerobot.datasets import LeRobotDatasetMetadata
-    from lerobot.policies.factory import make_policy, make_pre_post_processors
-
     from lerobot_hdpl import cli
-    from lerobot_hdpl.datasets import collect
 
-    root = tmp_path / "ds"
-    assert cli.main(["collect", "--robot", "tomm", "--root", str(root), "--episodes", "1", "--storage", "png",
-                     "--no-progress"]) == 0
-    meta = LeRobotDatasetMetadata(collect.default_repo_id("tomm"), root=root)
-    cfg = PreTrainedConfig.get_choice_class("hierarchical_sarnn")(device="cpu")
-    ckpt = tmp_path / "policy"
-    for part in (make_policy(cfg, ds_meta=meta), *make_pre_post_processors(cfg, dataset_stats=meta.stats)):
-        part.save_pretrained(ckpt)
+    ckpt, root = untrained_tomm_checkpoint(tmp_path)
     with pytest.raises(ValueError, match="--trials"):
         cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--trials", "0"])
     out = tmp_path / "handover"
