@@ -38,7 +38,6 @@ def test_the_held_hand_stays_where_it_was_measured_when_the_hold_began_and_nothi
     np.testing.assert_array_equal(sent[2:5, 3:], np.tile([7.0, 8.0, 9.0], (3, 1)))  # held at step 2's measurement
     np.testing.assert_array_equal(sent[[0, 1, 5, 6], 3:], (100.0 + np.array([0, 1, 5, 6]))[:, None] * np.ones(3))
     np.testing.assert_array_equal(hold.held_at, [7.0, 8.0, 9.0])
-    np.testing.assert_array_equal(np.stack(hold.sent), sent[:, 3:])
 
 
 @pytest.mark.parametrize(("hand", "from_step", "steps", "match"), [("middle", 0, 3, "hand must be one of"),

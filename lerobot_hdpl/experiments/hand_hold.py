@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -42,8 +42,6 @@ class HandHold:
     """How many control steps the hand is held."""
     held_at: np.ndarray | None = None
     """The measured position the hand is held at (None until the hold begins)."""
-    sent: list[np.ndarray] = field(default_factory=list)
-    """The held hand's commands as sent, one per control step."""
 
     @classmethod
     def for_hand(cls, hand: str, action_names: list[str], state_names: list[str], from_step: int,
@@ -71,7 +69,6 @@ class HandHold:
                 self.held_at = np.asarray(obs["agent_pos"], dtype=command.dtype)[self.state_index].copy()
             command = command.copy()
             command[self.command_index] = self.held_at
-        self.sent.append(command[self.command_index].copy())
         return command
 
 
@@ -132,14 +129,14 @@ def run(args: argparse.Namespace) -> int:
 
     task = args.task or UNTAUGHT_TASK[args.robot]
     robot_cls = ENVS[args.robot].robot_cls
-    # checked before the policy loads: a bad hold is refused at once
-    HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names), args.from_step, args.steps)
+    # made (and checked) before the policy loads: a bad hold is refused at once
+    planned = HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names),
+                                args.from_step, args.steps)
     torch.set_num_threads(1)  # batch-1 steps of these small models run fastest on one thread
     policy, pre, post = load_policy(args.policy)
     rows, panels = [], []
     for seed in tqdm(args.seeds, desc=f"hold {args.hand} hand {args.steps} steps from {args.from_step}", unit="seed"):
-        hold = HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names),
-                                 args.from_step, args.steps)
+        hold = replace(planned)  # a fresh hold per seed: held where this episode's hand is
         outcome, trace, unheld = held_episode(policy, pre, post, args.robot, task, seed, None)
         held_outcome, held_trace, held = held_episode(policy, pre, post, args.robot, task, seed, hold)
         held["held_at"] = None if hold.held_at is None else hold.held_at.round(4).tolist()
