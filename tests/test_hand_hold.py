@@ -61,14 +61,27 @@ def untrained_checkpoint(tmp_path_factory, untrained_tomm_checkpoint):
 def test_in_closed_loop_the_sim_gets_the_held_position(untrained_checkpoint):
     from lerobot_hdpl.experiments.closed_loop import load_policy
 
-    policy, pre, post = load_policy(untrained_checkpoint)
-    _, free, _ = held_episode(policy, pre, post, "tomm", "box_22cm", 1000, None)
+    policy, pre, untrained_post = load_policy(untrained_checkpoint)
+
+    def closing(post):
+        """The untrained policy's commands, its right hand sent 5 mm further inward (-y) each step:
+        on its own an untrained policy barely moves, and a hold would change nothing to see."""
+        step = iter(range(1000))
+
+        def post_closing(output):
+            action = post(output)
+            action[0, 4] -= 0.005 * next(step)
+            return action
+        return post_closing
+
+    _, free, _ = held_episode(policy, pre, closing(untrained_post), "tomm", "box_22cm", 1000, None)
     hold = _hold("right", from_step=10, steps=4)
-    _, held, row = held_episode(policy, pre, post, "tomm", "box_22cm", 1000, hold)
+    _, held, row = held_episode(policy, pre, closing(untrained_post), "tomm", "box_22cm", 1000, hold)
     reached = np.stack(held.commands)[11:15, 3:6]  # a step's `last_command` is the one before it
     np.testing.assert_allclose(reached, np.tile(hold.held_at, (4, 1)), atol=1e-6)
     np.testing.assert_allclose(np.stack(held.commands)[:11], np.stack(free.commands)[:11], atol=1e-6)  # same before
-    assert np.abs(np.stack(free.commands)[11:15, 3:6] - hold.held_at).max() > 1e-4  # the policy would have moved it
+    assert np.abs(np.stack(free.commands)[11:15, 3:6] - hold.held_at).max() > 0.01  # the policy would have moved it
+    assert np.stack(held.commands)[16, 4] < hold.held_at[1] - 0.01  # and does again after the hold
     assert len(row["touch_steps"]) == 2 and row["position_index"] in (0, 1, 2)
 
 
