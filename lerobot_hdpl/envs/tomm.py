@@ -335,7 +335,8 @@ class TommExpert(Expert):
                 close_steps, close_values = self._hesitant_close(t_close, gap / speed, pre, touch, u,
                                                                  env.close_hesitation_steps)
             plans.append((home, via, pre, touch, out, t_start, t_pre, close_steps, close_values))
-        t_contact = max(p[7][-1] for p in plans) + u(2, 4)  # both palms on their faces, still
+        t_touches = [close_steps[-1] for *_, close_steps, _ in plans]
+        t_contact = max(t_touches) + u(2, 4)  # both palms on their faces, still
         t_pressed = t_contact + u(3, 5)
         t_squeezed = t_pressed + u(3, 6)
         after = self._after_the_squeeze(t_squeezed, u)

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-HANDS = ("left", "right")
+from lerobot_hdpl.envs.description import SIDES  # the hands, as the env's action and state names begin
 
 
 @dataclass
@@ -49,8 +49,8 @@ class HandHold:
         """The hold of `hand` ('left' or 'right'): its commands are the action entries named
         `<hand>_...`, each matched to the state entry of the same name (TOMM: the hand's x, y, z;
         AIREC: its joints)."""
-        if hand not in HANDS:
-            raise ValueError(f"hand must be one of {HANDS}, got {hand!r}")
+        if hand not in SIDES:
+            raise ValueError(f"hand must be one of {SIDES}, got {hand!r}")
         if from_step < 0 or steps < 1:
             raise ValueError(f"a hold needs from_step >= 0 and steps >= 1, got from_step={from_step}, steps={steps}")
         commands = [i for i, name in enumerate(action_names) if name.startswith(f"{hand}_")]
@@ -108,7 +108,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=Path, required=True, help="a trained checkpoint (pretrained_model folder)")
     parser.add_argument("--robot", choices=["airec", "tomm"], required=True, help="which sim to run in")
     parser.add_argument("--task", default=None, help="env task (default: the robot's untaught test condition)")
-    parser.add_argument("--hand", choices=HANDS, required=True, help="which hand to hold")
+    parser.add_argument("--hand", choices=SIDES, required=True, help="which hand to hold")
     parser.add_argument("--from-step", type=int, required=True, help="the first control step of the hold")
     parser.add_argument("--steps", type=int, default=3, help="how many control steps (0.1 s each) to hold it")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000, 1001, 1003, 1004],

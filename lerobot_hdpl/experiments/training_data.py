@@ -54,8 +54,9 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
                 "guarded_close": bool(recorded_setting(root, "guarded_close"))}
     if settings["ease_grip"]:
         settings["eased_grip_depth_m"] = recorded_setting(root, "eased_grip_depth_m")
-    if settings["guarded_close"] and recorded_setting(root, "close_hesitation_steps"):
-        settings["close_hesitation_steps"] = float(recorded_setting(root, "close_hesitation_steps"))
+    hesitation = float(recorded_setting(root, "close_hesitation_steps") or 0.0)
+    if settings["guarded_close"] and hesitation:
+        settings["close_hesitation_steps"] = hesitation
     return settings
 
 
