@@ -129,6 +129,20 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path, untrained_tom
     assert result["ease_grip"] is True
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
 
+    # trained on guarded-close demonstrations, steady and hesitant: the handover's demonstrator
+    # closes as they did, so the hesitant one reaches the lift later on the same seed
+    lift_steps = {}
+    for name, hesitation in (("steady", 0.0), ("hesitant", 10.0)):
+        _collect_record(tmp_path / name, ease_grip=True, guarded_close=True, close_hesitation_steps=hesitation)
+        _checkpoint_trained_on(ckpt, str(tmp_path / name))
+        assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "lift", "--trials", "1",
+                         "--out", str(out)]) == 0
+        result = json.loads((out / "handover.json").read_text())
+        assert (result["guarded_close"], result["close_hesitation_steps"]) == (True, hesitation)
+        assert result["ease_grip"] is True and result["eased_grip_depth_m"] == 0.003
+        lift_steps[name] = result["episodes"][0]["handover_step"]
+    assert lift_steps["hesitant"] > lift_steps["steady"]
+
 
 def _checkpoint_trained_on(ckpt, root, output_dir=None):
     """`ckpt` with the train_config.json lerobot-train would write for a run on the dataset in `root`."""
@@ -171,26 +185,6 @@ def test_the_demonstrator_grip_follows_the_policy_training_data_unless_asked(tmp
     assert demonstrator_ease_grip(None, tmp_path / "no_train_config")[0] is False
 
 
-def test_the_demonstrator_eases_as_deep_as_the_policy_training_demonstrations(tmp_path):
-    from lerobot_hdpl.experiments.training_data import trained_eased_grip_depth
-
-    _collect_record(tmp_path / "clear", ease_grip=True, eased_grip_depth_m=-0.01)
-    _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the depth was a setting
-    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "a", str(tmp_path / "clear"))) == -0.01
-    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "old"))) == 0.003
-    assert trained_eased_grip_depth(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is None
-
-
-def test_the_demonstrator_closes_by_touch_where_the_policy_training_demonstrations_did(tmp_path):
-    from lerobot_hdpl.experiments.training_data import trained_guarded_close
-
-    _collect_record(tmp_path / "guarded", ease_grip=True, guarded_close=True)
-    _collect_record(tmp_path / "old", ease_grip=True)  # recorded before the setting existed
-    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "a", str(tmp_path / "guarded"))) is True
-    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "old"))) is False
-    assert trained_guarded_close(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) is False
-
-
 def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_recorded_with(tmp_path):
     from lerobot_hdpl.experiments.training_data import demonstrator_settings
 
@@ -201,6 +195,9 @@ def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_re
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "b", str(tmp_path / "firm"))) == {
         "ease_grip": False, "guarded_close": False}
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "c", str(tmp_path / "missing"))) == {}
+    _collect_record(tmp_path / "old_eased", ease_grip=True)  # recorded before the depth was a setting
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "e", str(tmp_path / "old_eased"))) == {
+        "ease_grip": True, "guarded_close": False, "eased_grip_depth_m": 0.003}
     _collect_record(tmp_path / "hesitant", ease_grip=False, guarded_close=True, close_hesitation_steps=10.0)
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "d", str(tmp_path / "hesitant"))) == {
         "ease_grip": False, "guarded_close": True, "close_hesitation_steps": 10.0}

@@ -41,7 +41,7 @@ import torch
 from lerobot_hdpl.envs.expert import PLAN_PHASES
 from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
-from lerobot_hdpl.experiments.training_data import trained_eased_grip_depth, trained_guarded_close, trained_on_eased_grip
+from lerobot_hdpl.experiments.training_data import demonstrator_settings, trained_on_eased_grip
 
 HANDOVER_PHASES = ("start", "contact", "lift", "mid_lift", "hold", "put_down", "release", "retract")
 DEFAULT_PHASES = ("start", "contact", "lift", "mid_lift")
@@ -201,13 +201,19 @@ def run(args: argparse.Namespace) -> int:
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
           f" ({why})", flush=True)
     squeeze_depth_m = None if args.squeeze_depth_mm is None else tuple(v / 1000 for v in args.squeeze_depth_mm)
-    eased_grip_depth_m = trained_eased_grip_depth(args.policy) if ease_grip else None
-    guarded_close = trained_guarded_close(args.policy)
-    if guarded_close:
-        print("[handover] demonstrator: closes by touch from a fixed pre-grasp pose (as the policy's training "
+    # Otherwise the demonstrator records as the policy's training demonstrations were: how deep it
+    # eases, whether it closes by touch and how it hesitates (`training_data.demonstrator_settings`).
+    demonstrator = {**demonstrator_settings(args.policy), "ease_grip": ease_grip}
+    if not ease_grip:
+        demonstrator.pop("eased_grip_depth_m", None)
+    if demonstrator.get("guarded_close"):
+        hesitation = demonstrator.get("close_hesitation_steps")
+        print("[handover] demonstrator: closes by touch from a fixed pre-grasp pose"
+              f"{f', hesitating up to {hesitation:g} steps' if hesitation else ''} (as the policy's training "
               "demonstrations, collect --guarded-close)", flush=True)
-    env = gym.make(GYM_IDS[args.robot], task=task, ease_grip=ease_grip, squeeze_depth_m=squeeze_depth_m,
-                   eased_grip_depth_m=eased_grip_depth_m, guarded_close=guarded_close)
+    env = gym.make(GYM_IDS[args.robot], task=task, squeeze_depth_m=squeeze_depth_m, **demonstrator)
+    # The depth the env eases to: the recorded one, or its default where the data were not eased.
+    eased_grip_depth_m = env.unwrapped.eased_grip_depth_m if ease_grip else None
     episodes = []
     try:
         with tqdm(total=len(args.phases) * args.trials, desc=f"handover {args.robot}/{task}", unit="ep") as bar:
@@ -222,7 +228,9 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
-         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m, "guarded_close": guarded_close,
+         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m,
+         "guarded_close": bool(demonstrator.get("guarded_close")),
+         "close_hesitation_steps": float(demonstrator.get("close_hesitation_steps", 0.0)),
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)

@@ -3,7 +3,7 @@
 lerobot-train saves a train_config.json beside the weights that names the dataset; `collect`
 records its settings beside the dataset (`datasets.collect.recorded_setting`). `handover` and
 `figures` run their demonstrator as those demonstrations were recorded (a firm or an eased grip,
-how deep it eases, whether it closes by touch), so that the episodes they set beside the policy's
+how deep it eases, whether it closes by touch and how it hesitates), so that the episodes they set beside the policy's
 are the kind it learned from.
 """
 
@@ -74,17 +74,3 @@ def _dataset_root_candidates(root: Path, checkpoint: Path, output_dir: str | Non
         if len(parts) > len(tail) and parts[-len(tail):] == tail:
             candidates.append(Path(*parts[: -len(tail)]) / root)
     return candidates
-
-
-def trained_eased_grip_depth(checkpoint: Path) -> float | None:
-    """How deep the eased grip of the policy's training demonstrations was (`collect
-    --eased-grip-depth-mm`), so a handover's demonstrator lets go as they did; None where unknown."""
-    root = training_dataset(checkpoint)
-    return None if root is None else recorded_setting(root, "eased_grip_depth_m")
-
-
-def trained_guarded_close(checkpoint: Path) -> bool:
-    """Whether the policy's training demonstrator closed by touch (`collect --guarded-close`), so a
-    handover's demonstrator reaches and closes as they did; False where unknown."""
-    root = training_dataset(checkpoint)
-    return root is not None and bool(recorded_setting(root, "guarded_close"))
