@@ -22,7 +22,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "figures": ("lerobot_hdpl.figures", "draw the paper's Figs. 5-8 (and the hands' lift heights, the box's sideways drift) from a checkpoint"),
     "open-loop": ("lerobot_hdpl.experiments.open_loop", "feed recorded episodes through a SARNN checkpoint: each side's errors and attention points"),
     "handover": ("lerobot_hdpl.experiments.handover", "the demonstrator drives up to a phase of the task, then the policy: which phase does it fail at"),
-    "hold": ("lerobot_hdpl.experiments.hand_hold", "hold one hand still for a moment in closed loop: is the close paced by touch or by time"),
+    "hold": ("lerobot_hdpl.experiments.hand_hold", "hold one hand still for a moment in closed loop, or push it on to its face: is the close paced by touch or by time"),
 }
 
 

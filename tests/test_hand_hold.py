@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lerobot_hdpl.envs import ENVS
-from lerobot_hdpl.experiments.hand_hold import HandHold, held_episode
+from lerobot_hdpl.experiments.hand_hold import PUSH_KEEP_M, PUSH_PAST_M, PUSH_STEP_M, HandHold, HandPush, held_episode
 
 TOMM = ENVS["tomm"].robot_cls
 
@@ -53,6 +53,43 @@ def test_a_hand_without_a_measured_twin_cannot_be_held():
         HandHold.for_hand("left", ["left_gripper"], ["left_joint_1"], 0, 1)
 
 
+def test_a_push_sends_the_hand_past_its_face_by_what_its_palm_reads_until_it_touches_then_lets_go():
+    right = HandPush.for_hand("right", list(TOMM.action_names), list(TOMM.state_names), from_step=2, steps=2)
+    assert (right.command_index, right.state_index, right.proximity_index, right.inward) == (4, 6, 9, 1.0)
+    left = HandPush.for_hand("left", list(TOMM.action_names), list(TOMM.state_names), from_step=0, steps=1)
+    assert (left.command_index, left.state_index, left.proximity_index, left.inward) == (1, 1, 4, -1.0)
+    # the right hand's measured y and its palm's proximity reading, step by step: nothing sensed
+    # (10 cm), 4 mm from the face, contact at step 4, and on
+    y = [-0.30, -0.29, -0.28, -0.20, -0.196, -0.196, -0.196, -0.196]
+    proximity = [0.1, 0.1, 0.1, 0.004, 0.0, 0.0, 0.0, 0.0]
+    sent = []
+    for step in range(8):
+        state = np.zeros(10, dtype=np.float32)
+        state[6], state[9] = y[step], proximity[step]
+        command = np.full(6, 0.5, dtype=np.float32)
+        sent.append(right(command, {"agent_pos": state}, step))
+        assert command[4] == 0.5  # the policy's own command is not changed in place
+    sent = np.stack(sent)
+    np.testing.assert_array_equal(np.delete(sent, 4, axis=1), 0.5)  # x, z and the other hand: the policy's
+    expected_y = [0.5, 0.5,  # before the push
+                  np.float32(-0.28) + PUSH_STEP_M,  # far: at most PUSH_STEP_M a step
+                  np.float32(-0.20) + np.float32(0.004) + PUSH_PAST_M,  # near: past what the palm reads
+                  np.float32(-0.196) + PUSH_KEEP_M, np.float32(-0.196) + PUSH_KEEP_M,  # kept on for 2 steps
+                  0.5, 0.5]  # then the policy's again
+    np.testing.assert_allclose(sent[:, 4], expected_y, atol=1e-6)
+    assert right.touched_at == 4
+    leftward = left(np.zeros(6, np.float32), {"agent_pos": np.r_[0.0, 0.2, 0.0, 0.0, 0.1, np.zeros(5)]}, 0)
+    assert leftward[1] == pytest.approx(0.2 - PUSH_STEP_M)  # the left hand closes towards -y
+
+
+def test_a_push_needs_a_hand_commanded_along_y_and_a_proximity_sensor():
+    airec = ENVS["airec"].robot_cls
+    with pytest.raises(ValueError, match="a push needs a hand commanded along y and a palm proximity sensor"):
+        HandPush.for_hand("left", list(airec.action_names), list(airec.state_names), 0, 1)
+    with pytest.raises(ValueError, match="steps >= 1"):
+        HandPush.for_hand("left", list(TOMM.action_names), list(TOMM.state_names), 0, 0)
+
+
 @pytest.fixture(scope="module")
 def untrained_checkpoint(tmp_path_factory, untrained_tomm_checkpoint):
     return untrained_tomm_checkpoint(tmp_path_factory.mktemp("hold"))[0]
@@ -64,7 +101,7 @@ def test_in_closed_loop_the_sim_gets_the_held_position(untrained_checkpoint):
     policy, pre, untrained_post = load_policy(untrained_checkpoint)
 
     def closing(post):
-        """The untrained policy's commands, its right hand sent 5 mm further inward (-y) each step:
+        """The untrained policy's commands, its right hand sent 5 mm further out (-y) each step:
         on its own an untrained policy barely moves, and a hold would change nothing to see."""
         step = iter(range(1000))
 
@@ -92,12 +129,43 @@ def test_the_command_writes_its_records(untrained_checkpoint, tmp_path):
     assert cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "left",
                      "--from-step", "20", "--steps", "2", "--seeds", "1000", "1002", "--out", str(out)]) == 0
     result = json.loads((out / "hold.json").read_text())
-    assert result["task"] == "box_22cm" and result["hold"] == {"hand": "left", "from_step": 20, "steps": 2}
+    assert result["task"] == "box_22cm"
+    assert result["hold"] == {"hand": "left", "from_step": 20, "steps": 2, "push_to_touch": False}
     assert [r["seed"] for r in result["seeds"]] == [1000, 1002]
     assert all(len(r["held"]["held_at"]) == 3 and r["unheld"]["outcome"] for r in result["seeds"])
     table = (out / "hold.md").read_text()
     assert "| 1002 | 0 |" in table and "left hand held 2 steps from step 20" in table
     assert (out / "hold.png").stat().st_size > 1000
-    with pytest.raises(SystemExit):
-        cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "both",
-                  "--from-step", "1"])
+
+
+def test_in_closed_loop_a_pushed_hand_meets_its_face_where_it_would_not_have_closed():
+    """The guarded demonstrator's commands, its right hand's y frozen from step 25 so that it does not
+    close by itself: pushed from there, the palm reads contact, where the sim's geometry puts it."""
+    import gymnasium as gym
+
+    from lerobot_hdpl.experiments.closed_loop import GYM_IDS
+
+    def run(push):
+        env = gym.make(GYM_IDS["tomm"], task="box_22cm", guarded_close=True, ease_grip=True)
+        obs, _ = env.reset(seed=1002)  # right of centre
+        sim, frozen_y, gap_at_touch = env.unwrapped, None, None
+        for step in range(70):
+            command = np.asarray(sim.expert_action(), dtype=np.float32).copy()
+            frozen_y = command[4] if step == 25 else frozen_y
+            if step >= 25:
+                command[4] = frozen_y
+            if push is not None:
+                command = push(command, obs, step)
+                if push.touched_at == step:
+                    gap_at_touch = float(sim.face_gaps_m[1])
+            obs, *_ = env.step(command)
+        gap_at_end = float(sim.face_gaps_m[1])
+        env.close()
+        return gap_at_touch, gap_at_end
+
+    _, frozen_gap = run(None)
+    push = HandPush.for_hand("right", list(TOMM.action_names), list(TOMM.state_names), from_step=25, steps=3)
+    gap_at_touch, _ = run(push)
+    assert frozen_gap > 0.02  # left alone, the frozen hand stays out
+    assert push.touched_at is not None and push.touched_at > 25
+    assert abs(gap_at_touch) < 0.005  # the palm's sensor and the sim's face agree

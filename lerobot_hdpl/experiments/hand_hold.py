@@ -1,7 +1,7 @@
 """`lerobot-hdpl hold`: one hand held still for a moment in closed loop. Is the close paced by touch?
 
     lerobot-hdpl hold --policy CKPT --robot tomm [--task box_22cm] --hand right --from-step 36 --steps 3
-        [--seeds 1000 1001 1003 1004] [--out DIR]
+        [--push-to-touch] [--seeds 1000 1001 1003 1004] [--out DIR]
 
 Each seed runs twice, as `lerobot-eval` runs the policy (experiments/closed_loop.py): once as it
 is, and once with one hand's commands replaced, for `--steps` control steps from `--from-step`,
@@ -9,6 +9,9 @@ by where that hand was measured when the hold began, so that it stays put while 
 and the policy's memory go on; then the policy drives it again. A close that ends at the touch the
 palm senses is only delayed by a short hold; one paced by the demonstrations' timing, coupled
 across the hands, is not made up for (docs/investigations.md, "Tested: one hand held still").
+With `--push-to-touch` (TOMM) the hand is instead pushed on along its closing axis from `--from-step`
+until its palm reads contact, kept just inside its face for `--steps` steps, and given back: does
+the other hand finish a close that waits on this one's touch ("Pushed to the touch")?
 
 Writes hold.json (every run), hold.md (per seed: outcome, each hand's touch step and closest gap
 to its box face, without and with the hold) and hold.png (each hand's gap to its face, both
@@ -25,6 +28,17 @@ from pathlib import Path
 import numpy as np
 
 from lerobot_hdpl.envs.description import SIDES  # the hands, as the env's action and state names begin
+
+INWARD_Y = {"left": -1.0, "right": 1.0}
+"""Which way along y each TOMM hand closes: the left hand stands on the box's +y side (envs/tomm.py)."""
+PUSH_PAST_M = 0.003
+"""A push aims this far past the face its palm's proximity sensor measures, so the palm meets it."""
+PUSH_STEP_M = 0.01
+"""The most a push moves its hand in one control step (the guarded demonstrator closes 0.8-1.2 cm)."""
+PUSH_KEEP_M = 0.002
+"""How far inside its face a pushed hand is kept once its palm reads contact."""
+CONTACT_M = 0.001
+"""A palm whose proximity reading is below this touches its face."""
 
 
 @dataclass
@@ -72,8 +86,62 @@ class HandHold:
         return command
 
 
-def held_episode(policy, pre, post, robot: str, task: str, seed: int, hold: HandHold | None):
-    """One closed-loop episode, with `hold` if given: (outcome, the grasp trace, its summary row)."""
+@dataclass
+class HandPush:
+    """A command filter (`closed_loop.CommandFilter`): from `from_step`, one TOMM hand's command along
+    its closing axis (y) sent past its box face by what its palm's proximity sensor reads, until the
+    palm reads contact; then kept `PUSH_KEEP_M` inside for `steps` control steps and given back to the
+    policy. Its x and z, and the other hand, stay the policy's."""
+
+    command_index: int
+    """The pushed hand's y command entry."""
+    state_index: int
+    """The observation.state entry measuring that y."""
+    proximity_index: int
+    """The observation.state entry of its palm's proximity sensor (m along the palm normal)."""
+    inward: float
+    """+1 or -1: which way along y the hand closes."""
+    from_step: int
+    """The first control step whose command is replaced."""
+    steps: int
+    """How many control steps the hand is kept on its face after its palm reads contact."""
+    touched_at: int | None = None
+    """The control step at which the palm first read contact (None until then)."""
+
+    @classmethod
+    def for_hand(cls, hand: str, action_names: list[str], state_names: list[str], from_step: int,
+                 steps: int) -> HandPush:
+        """The push of TOMM's `hand` ('left' or 'right'): its `<hand>_hand_y` command, measured by the
+        state entry of that name, and its `<hand>_proximity` reading."""
+        HandHold.for_hand(hand, action_names, state_names, from_step, steps)  # the same checks of hand and steps
+        needed = [f"{hand}_hand_y", f"{hand}_proximity"]
+        missing = [n for n in needed if n not in state_names] + [n for n in needed[:1] if n not in action_names]
+        if missing:
+            raise ValueError(f"cannot push the {hand} hand to its face: a push needs a hand commanded along y "
+                             f"and a palm proximity sensor (TOMM); missing {missing}")
+        return cls(action_names.index(needed[0]), state_names.index(needed[0]), state_names.index(needed[1]),
+                   INWARD_Y[hand], from_step, steps)
+
+    def __call__(self, command: np.ndarray, obs: dict, step: int) -> np.ndarray:
+        if step < self.from_step:
+            return command
+        state = np.asarray(obs["agent_pos"])
+        proximity = float(state[self.proximity_index])
+        if self.touched_at is None and proximity < CONTACT_M:
+            self.touched_at = step
+        if self.touched_at is None:
+            past = min(proximity + PUSH_PAST_M, PUSH_STEP_M)
+        elif step < self.touched_at + self.steps:
+            past = PUSH_KEEP_M
+        else:
+            return command
+        command = command.copy()
+        command[self.command_index] = state[self.state_index] + self.inward * past
+        return command
+
+
+def held_episode(policy, pre, post, robot: str, task: str, seed: int, hold: HandHold | HandPush | None):
+    """One closed-loop episode, with `hold` (or a push) if given: (outcome, the grasp trace, its summary row)."""
     from lerobot_hdpl.experiments.closed_loop import run_episode
     from lerobot_hdpl.experiments.grasp_stats import GraspTrace
 
@@ -89,18 +157,27 @@ def _cells(row: dict) -> str:
     return f"{row['outcome']} | {touch} | {'/'.join(f'{g:.1f}' for g in row['closest_face_gap_cm'])}"
 
 
+def describe(hold: dict) -> str:
+    """What was done to the hand, in words (`result["hold"]`)."""
+    if hold["push_to_touch"]:
+        return (f"{hold['hand']} hand pushed to its face from step {hold['from_step']}, "
+                f"kept there {hold['steps']} steps")
+    return f"{hold['hand']} hand held {hold['steps']} steps from step {hold['from_step']}"
+
+
 def markdown(result: dict) -> str:
     hold = result["hold"]
-    lines = [f"# {hold['hand']} hand held {hold['steps']} steps from step {hold['from_step']}: "
-             f"{result['robot']} {result['task']}", "",
+    lines = [f"# {describe(hold)}: {result['robot']} {result['task']}", "",
              f"Policy: `{result['policy']}`. Touch: the first step each hand is within 1 mm of its face "
              "(left/right; - never); closest: each hand's closest gap to its face before the lift, cm.", "",
-             "| seed | position | as it is | touch | closest cm | held | touch | closest cm |",
+             f"| seed | position | as it is | touch | closest cm | {'pushed' if hold['push_to_touch'] else 'held'} "
+             "| touch | closest cm |",
              "|---|---|---|---|---|---|---|---|"]
     for row in result["seeds"]:
         lines.append(f"| {row['seed']} | {row['position_index']} | {_cells(row['unheld'])} | {_cells(row['held'])} |")
     counts = {k: sum(r[k]["outcome"] == "success" for r in result["seeds"]) for k in ("unheld", "held")}
-    lines += ["", f"Successes: {counts['unheld']} of {len(result['seeds'])} as it is, {counts['held']} held."]
+    lines += ["", f"Successes: {counts['unheld']} of {len(result['seeds'])} as it is, {counts['held']} "
+              f"{'pushed' if hold['push_to_touch'] else 'held'}."]
     return "\n".join(lines) + "\n"
 
 
@@ -110,7 +187,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", default=None, help="env task (default: the robot's untaught test condition)")
     parser.add_argument("--hand", choices=SIDES, required=True, help="which hand to hold")
     parser.add_argument("--from-step", type=int, required=True, help="the first control step of the hold")
-    parser.add_argument("--steps", type=int, default=3, help="how many control steps (0.1 s each) to hold it")
+    parser.add_argument("--steps", type=int, default=3,
+                        help="how many control steps (0.1 s each) to hold it (with --push-to-touch: to keep it on its face)")
+    parser.add_argument("--push-to-touch", action="store_true",
+                        help="TOMM: instead of holding the hand, push it on along y from --from-step until its palm reads "
+                             "contact, keep it there --steps steps, then give it back to the policy")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000, 1001, 1003, 1004],
                         help="env seeds, each run without and with the hold (default: lerobot-eval's seeds 1000-1004 "
                              "that do not stand right of centre)")
@@ -130,24 +211,28 @@ def run(args: argparse.Namespace) -> int:
     task = args.task or UNTAUGHT_TASK[args.robot]
     robot_cls = ENVS[args.robot].robot_cls
     # made (and checked) before the policy loads: a bad hold is refused at once
-    planned = HandHold.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names),
-                                args.from_step, args.steps)
+    kind = HandPush if args.push_to_touch else HandHold
+    planned = kind.for_hand(args.hand, list(robot_cls.action_names), list(robot_cls.state_names),
+                            args.from_step, args.steps)
+    what = {"hand": args.hand, "from_step": args.from_step, "steps": args.steps, "push_to_touch": args.push_to_touch}
     torch.set_num_threads(1)  # batch-1 steps of these small models run fastest on one thread
     policy, pre, post = load_policy(args.policy)
     rows, panels = [], []
-    for seed in tqdm(args.seeds, desc=f"hold {args.hand} hand {args.steps} steps from {args.from_step}", unit="seed"):
-        hold = replace(planned)  # a fresh hold per seed: held where this episode's hand is
+    for seed in tqdm(args.seeds, desc=describe(what), unit="seed"):
+        hold = replace(planned)  # a fresh one per seed: held where this episode's hand is, or pushed until it touches
         outcome, trace, unheld = held_episode(policy, pre, post, args.robot, task, seed, None)
         held_outcome, held_trace, held = held_episode(policy, pre, post, args.robot, task, seed, hold)
-        held["held_at"] = None if hold.held_at is None else hold.held_at.round(4).tolist()
+        if args.push_to_touch:
+            held["pushed_touch_step"] = hold.touched_at
+        else:
+            held["held_at"] = None if hold.held_at is None else hold.held_at.round(4).tolist()
         rows.append({"seed": seed, "position_index": unheld["position_index"], "unheld": unheld, "held": held})
-        window = f"steps {args.from_step}-{args.from_step + args.steps - 1}"
         panels.append(hstack([
             face_gap_panel(trace, f"seed {seed}, as it is: {outcome}", SENSING_RANGE_M.get(args.robot)),
-            face_gap_panel(held_trace, f"{args.hand} hand held {window}: {held_outcome}", SENSING_RANGE_M.get(args.robot)),
+            face_gap_panel(held_trace, f"{describe(what)}: {held_outcome}", SENSING_RANGE_M.get(args.robot)),
         ]))
     result = {"policy": str(args.policy), "robot": args.robot, "task": task,
-              "hold": {"hand": args.hand, "from_step": args.from_step, "steps": args.steps}, "seeds": rows}
+              "hold": what, "seeds": rows}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "hold.json").write_text(json.dumps(result, indent=2))
     (args.out / "hold.md").write_text(markdown(result))
