@@ -136,6 +136,9 @@ def test_the_command_writes_its_records(untrained_checkpoint, tmp_path):
     table = (out / "hold.md").read_text()
     assert "| 1002 | 0 |" in table and "left hand held 2 steps from step 20" in table
     assert (out / "hold.png").stat().st_size > 1000
+    with pytest.raises(SystemExit):
+        cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "both",
+                  "--from-step", "1"])
 
 
 def test_in_closed_loop_a_pushed_hand_meets_its_face_where_it_would_not_have_closed():

@@ -41,6 +41,14 @@ CONTACT_M = 0.001
 """A palm whose proximity reading is below this touches its face."""
 
 
+def check_hand_and_steps(hand: str, from_step: int, steps: int) -> None:
+    """A clear error for a hand that is not one of the env's sides, or a window that is no window."""
+    if hand not in SIDES:
+        raise ValueError(f"hand must be one of {SIDES}, got {hand!r}")
+    if from_step < 0 or steps < 1:
+        raise ValueError(f"a hold needs from_step >= 0 and steps >= 1, got from_step={from_step}, steps={steps}")
+
+
 @dataclass
 class HandHold:
     """A command filter (`closed_loop.CommandFilter`): one hand's commands held at its measured
@@ -63,10 +71,7 @@ class HandHold:
         """The hold of `hand` ('left' or 'right'): its commands are the action entries named
         `<hand>_...`, each matched to the state entry of the same name (TOMM: the hand's x, y, z;
         AIREC: its joints)."""
-        if hand not in SIDES:
-            raise ValueError(f"hand must be one of {SIDES}, got {hand!r}")
-        if from_step < 0 or steps < 1:
-            raise ValueError(f"a hold needs from_step >= 0 and steps >= 1, got from_step={from_step}, steps={steps}")
+        check_hand_and_steps(hand, from_step, steps)
         commands = [i for i, name in enumerate(action_names) if name.startswith(f"{hand}_")]
         missing = [action_names[i] for i in commands if action_names[i] not in state_names]
         if not commands or missing:
@@ -113,14 +118,14 @@ class HandPush:
                  steps: int) -> HandPush:
         """The push of TOMM's `hand` ('left' or 'right'): its `<hand>_hand_y` command, measured by the
         state entry of that name, and its `<hand>_proximity` reading."""
-        HandHold.for_hand(hand, action_names, state_names, from_step, steps)  # the same checks of hand and steps
-        needed = [f"{hand}_hand_y", f"{hand}_proximity"]
-        missing = [n for n in needed if n not in state_names] + [n for n in needed[:1] if n not in action_names]
+        check_hand_and_steps(hand, from_step, steps)
+        y, proximity = f"{hand}_hand_y", f"{hand}_proximity"
+        missing = [f"command {y}"] * (y not in action_names) + [f"state {n}" for n in (y, proximity) if n not in state_names]
         if missing:
             raise ValueError(f"cannot push the {hand} hand to its face: a push needs a hand commanded along y "
                              f"and a palm proximity sensor (TOMM); missing {missing}")
-        return cls(action_names.index(needed[0]), state_names.index(needed[0]), state_names.index(needed[1]),
-                   INWARD_Y[hand], from_step, steps)
+        return cls(action_names.index(y), state_names.index(y), state_names.index(proximity), INWARD_Y[hand],
+                   from_step, steps)
 
     def __call__(self, command: np.ndarray, obs: dict, step: int) -> np.ndarray:
         if step < self.from_step:
@@ -167,17 +172,16 @@ def describe(hold: dict) -> str:
 
 def markdown(result: dict) -> str:
     hold = result["hold"]
+    done = "pushed" if hold["push_to_touch"] else "held"
     lines = [f"# {describe(hold)}: {result['robot']} {result['task']}", "",
              f"Policy: `{result['policy']}`. Touch: the first step each hand is within 1 mm of its face "
              "(left/right; - never); closest: each hand's closest gap to its face before the lift, cm.", "",
-             f"| seed | position | as it is | touch | closest cm | {'pushed' if hold['push_to_touch'] else 'held'} "
-             "| touch | closest cm |",
+             f"| seed | position | as it is | touch | closest cm | {done} | touch | closest cm |",
              "|---|---|---|---|---|---|---|---|"]
     for row in result["seeds"]:
         lines.append(f"| {row['seed']} | {row['position_index']} | {_cells(row['unheld'])} | {_cells(row['held'])} |")
     counts = {k: sum(r[k]["outcome"] == "success" for r in result["seeds"]) for k in ("unheld", "held")}
-    lines += ["", f"Successes: {counts['unheld']} of {len(result['seeds'])} as it is, {counts['held']} "
-              f"{'pushed' if hold['push_to_touch'] else 'held'}."]
+    lines += ["", f"Successes: {counts['unheld']} of {len(result['seeds'])} as it is, {counts['held']} {done}."]
     return "\n".join(lines) + "\n"
 
 

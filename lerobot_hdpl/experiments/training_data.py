@@ -3,8 +3,8 @@
 lerobot-train saves a train_config.json beside the weights that names the dataset; `collect`
 records its settings beside the dataset (`datasets.collect.recorded_setting`). `handover` and
 `figures` run their demonstrator as those demonstrations were recorded (a firm or an eased grip,
-how deep it eases, whether it closes by touch and how it hesitates), so that the episodes they set beside the policy's
-are the kind it learned from.
+how deep it eases, whether it closes by touch and how it hesitates), so that the episodes they set
+beside the policy's are the kind it learned from.
 """
 
 from __future__ import annotations
