@@ -112,14 +112,20 @@ def default_repo_id(robot: str) -> str:
     return f"hdpl/{robot}_box_lift"
 
 
-def recorded_setting(root: Path, key: str) -> object | None:
-    """One of the arguments `collect` recorded the dataset in `root` with (`command_noise`,
-    `ease_grip`, `seed`, ...; a field older folders lack reads as its `RECORD_DEFAULTS` value).
-    None where `root` holds no collect record: a dataset from `lerobot-record`, or none at all."""
+def recorded_settings(root: Path) -> dict | None:
+    """The arguments `collect` recorded the dataset in `root` with (`command_noise`, `ease_grip`,
+    `seed`, ...), a field older folders lack as its `RECORD_DEFAULTS` value. None where `root` holds
+    no collect record: a dataset from `lerobot-record`, or none at all."""
     sidecar = Path(root) / "meta" / PROTOCOL_FILE
     if not sidecar.is_file():
         return None
-    return json.loads(sidecar.read_text()).get(key, RECORD_DEFAULTS.get(key))
+    return {**RECORD_DEFAULTS, **json.loads(sidecar.read_text())}
+
+
+def recorded_setting(root: Path, key: str) -> object | None:
+    """One of `recorded_settings(root)`; None where there is no collect record (or no such field)."""
+    record = recorded_settings(root)
+    return None if record is None else record.get(key)
 
 
 def metres(value_mm: float | None, default_m: float | None = None) -> float | None:

@@ -22,6 +22,9 @@ from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 
 TABLE_TOP_Z = 0.75
+SIDE_SIGNS = (1.0, -1.0)
+"""Which side of the box along its width axis each hand (left, right, as `SIDES`) stands on: the
+left on +y, the right on -y; a hand closes towards the box against its sign."""
 """Table top height in box_task.xml (checked against the model at bind time)."""
 HOME_HAND_POSITIONS = (np.array([0.40, 0.30, 0.90]), np.array([0.40, -0.30, 0.90]))
 """Start pose of the hand points: in front of the shoulders, above the table, hands apart."""
@@ -263,7 +266,7 @@ class TommExpert(Expert):
         lift = u(*self.LIFT_HEIGHT_M)
         t_reach0 = u(3, 10)
         plans = []  # per side: the poses and reach timing of its own path
-        for k, sign in enumerate((1.0, -1.0)):  # left hand on the box's +y side, right on -y
+        for k, sign in enumerate(SIDE_SIGNS):
             face = box + sign * lateral * c.width_m / 2.0 + np.array([fore_aft + u(-0.01, 0.01), 0.0, 0.0])
             face[2] = grasp_z
             out = sign * lateral
@@ -317,7 +320,7 @@ class TommExpert(Expert):
         speed = u(*self.GUARDED_CLOSE_SPEED_M)
         t_reach0 = u(3, 10)
         plans = []  # per side: the poses and timing of its own reach and close
-        for k, sign in enumerate((1.0, -1.0)):  # left hand on the box's +y side, right on -y
+        for k, sign in enumerate(SIDE_SIGNS):
             out = sign * lateral
             pre = np.array([x + u(-0.01, 0.01), 0.0, grasp_z]) + out * u(*self.GUARDED_PRE_GRASP_HALF_GAP_M)
             face_point = box + out * c.width_m / 2.0

@@ -28,9 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from lerobot_hdpl.envs.description import SIDES  # the hands, as the env's action and state names begin
+from lerobot_hdpl.envs.tomm import SIDE_SIGNS
 
-INWARD_Y = {"left": -1.0, "right": 1.0}
-"""Which way along y each TOMM hand closes: the left hand stands on the box's +y side (envs/tomm.py)."""
 PUSH_PAST_M = 0.003
 """A push aims this far past the face its palm's proximity sensor measures, so the palm meets it."""
 PUSH_STEP_M = 0.01
@@ -124,7 +123,8 @@ class HandPush:
         if missing:
             raise ValueError(f"cannot push the {hand} hand to its face: a push needs a hand commanded along y "
                              f"and a palm proximity sensor (TOMM); missing {missing}")
-        return cls(action_names.index(y), state_names.index(y), state_names.index(proximity), INWARD_Y[hand],
+        inward = -SIDE_SIGNS[SIDES.index(hand)]  # towards the box, against the side it stands on
+        return cls(action_names.index(y), state_names.index(y), state_names.index(proximity), inward,
                    from_step, steps)
 
     def __call__(self, command: np.ndarray, obs: dict, step: int) -> np.ndarray:

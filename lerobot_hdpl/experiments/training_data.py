@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from lerobot_hdpl.datasets.collect import recorded_setting
+from lerobot_hdpl.datasets.collect import recorded_setting, recorded_settings
 
 
 def training_dataset(checkpoint: Path) -> Path | None:
@@ -33,7 +33,7 @@ def training_dataset(checkpoint: Path) -> Path | None:
         roots = [Path(HF_LEROBOT_HOME) / dataset["repo_id"]]
     else:
         return None
-    return next((root for root in roots if recorded_setting(root, "ease_grip") is not None), None)
+    return next((root for root in roots if recorded_settings(root) is not None), None)
 
 
 def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
@@ -50,11 +50,11 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     root = training_dataset(checkpoint)
     if root is None:
         return {}
-    settings = {"ease_grip": bool(recorded_setting(root, "ease_grip")),
-                "guarded_close": bool(recorded_setting(root, "guarded_close"))}
+    record = recorded_settings(root)
+    settings = {"ease_grip": bool(record["ease_grip"]), "guarded_close": bool(record["guarded_close"])}
     if settings["ease_grip"]:
-        settings["eased_grip_depth_m"] = recorded_setting(root, "eased_grip_depth_m")
-    hesitation = float(recorded_setting(root, "close_hesitation_steps") or 0.0)
+        settings["eased_grip_depth_m"] = record["eased_grip_depth_m"]
+    hesitation = float(record["close_hesitation_steps"] or 0.0)
     if settings["guarded_close"] and hesitation:
         settings["close_hesitation_steps"] = hesitation
     return settings
