@@ -126,15 +126,17 @@ def test_the_command_writes_its_records(untrained_checkpoint, tmp_path):
     from lerobot_hdpl import cli
 
     out = tmp_path / "hold"
+    # from step 0: an untrained policy (random weights, new each run) can end an episode early (its
+    # hand into the force limit by step 3), so a later hold would sometimes never begin
     assert cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "left",
-                     "--from-step", "20", "--steps", "2", "--seeds", "1000", "1002", "--out", str(out)]) == 0
+                     "--from-step", "0", "--steps", "2", "--seeds", "1000", "1002", "--out", str(out)]) == 0
     result = json.loads((out / "hold.json").read_text())
     assert result["task"] == "box_22cm"
-    assert result["hold"] == {"hand": "left", "from_step": 20, "steps": 2, "push_to_touch": False}
+    assert result["hold"] == {"hand": "left", "from_step": 0, "steps": 2, "push_to_touch": False}
     assert [r["seed"] for r in result["seeds"]] == [1000, 1002]
     assert all(len(r["held"]["held_at"]) == 3 and r["unheld"]["outcome"] for r in result["seeds"])
     table = (out / "hold.md").read_text()
-    assert "| 1002 | 0 |" in table and "left hand held 2 steps from step 20" in table
+    assert "| 1002 | 0 |" in table and "left hand held 2 steps from step 0" in table
     assert (out / "hold.png").stat().st_size > 1000
     with pytest.raises(SystemExit):
         cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "both",
