@@ -110,6 +110,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --guarded-close: record a demonstrator whose hands pause up to this many control "
                              "steps before and within their close (`lerobot-hdpl collect --close-hesitation-steps`; "
                              "default 0); a folder recorded with another value is refused")
+    parser.add_argument("--squeeze-by-force", action="store_true",
+                        help="with --guarded-close: record a demonstrator that squeezes each hand to a felt palm "
+                             "force, not to a depth (`lerobot-hdpl collect --squeeze-by-force`); a folder recorded "
+                             "otherwise is refused")
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="record the demonstrations with each box placed up to this far from its table mark "
                              "(`lerobot-hdpl collect --placement-jitter-mm`; default 5, as the evaluation places it); "
@@ -182,7 +186,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
               command_noise: float = 0.0, ease_grip: bool = False,
               eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
-              placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0) -> list[ConditionResult]:
+              placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0,
+              squeeze_by_force: bool = False) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -196,7 +201,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     `placement_jitter_mm` with each demonstration's box placed up to that far from its mark
     (`collect --placement-jitter-mm`; the evaluations keep the env's 5 mm); `close_hesitation_steps`
     with the guarded close's hands pausing up to that long before and within it (`collect
-    --close-hesitation-steps`).
+    --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a felt force
+    (`collect --squeeze-by-force`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -226,6 +232,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 *(["--eased-grip-depth-mm", str(eased_grip_depth_mm)] if eased_grip_depth_mm is not None else []),
                 *(["--guarded-close"] if guarded_close else []),
                 *(["--close-hesitation-steps", str(close_hesitation_steps)] if close_hesitation_steps else []),
+                *(["--squeeze-by-force"] if squeeze_by_force else []),
                 *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
@@ -320,6 +327,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "guarded_close": guarded_close,
                                               "placement_jitter_mm": placement_jitter_mm,
                                               "close_hesitation_steps": close_hesitation_steps,
+                                              "squeeze_by_force": squeeze_by_force,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -398,7 +406,7 @@ def run(args: argparse.Namespace) -> int:
                   sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
                   ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
                   guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm,
-                  close_hesitation_steps=args.close_hesitation_steps)
+                  close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

@@ -378,6 +378,27 @@ def test_an_eased_grip_depth_is_recorded_and_checked(tmp_path, capsys):
         assert not (tmp_path / "bad").exists()  # refused before anything was recorded
 
 
+def test_a_squeeze_by_force_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
+    root = tmp_path / "by_force"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png", "--guarded-close", "--ease-grip")
+    assert collect.run(_args(*common, "--episodes", "1", "--squeeze-by-force")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["squeeze_by_force"] is True and record["episodes"][0]["outcome"] == "success"
+    by_depth = tmp_path / "by_depth"
+    assert collect.run(_args("--robot", "tomm", "--root", str(by_depth), "--storage", "png", "--guarded-close",
+                             "--ease-grip", "--episodes", "1")) == 0
+    assert json.loads((by_depth / "meta" / collect.PROTOCOL_FILE).read_text())["squeeze_by_force"] is False
+    # the same episode: the same reach and close, other commands once the squeeze follows the force
+    forced, planned = (_arrays(LeRobotDataset(REPO, root=r), "action") for r in (root, by_depth))
+    assert np.allclose(forced[:40], planned[:40]) and not np.allclose(forced, planned, atol=1e-3)
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "squeeze_by_force: folder has True, this command asks for False" in capsys.readouterr().err
+    assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), "--squeeze-by-force")) == 2
+    refusal = "--squeeze-by-force presses from the guarded close's touch: it needs --guarded-close"
+    assert refusal in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 @pytest.mark.parametrize("bad", ["-0.01", "nan", "inf"])
 def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp_path, bad, capsys):
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2

@@ -522,6 +522,49 @@ def test_a_hesitant_close_waits_stops_and_still_ends_at_the_touch():
         e.close()
 
 
+def test_a_squeeze_by_force_follows_the_force_the_palm_senses():
+    """`squeeze_by_force`: while the box is held, each palm's force stays near the force the plan's
+    depth would give on the pad's spring, and each command along the palm normal is the hand's
+    position less the force shortfall over the spring; a palm that reads 4 N too much is squeezed
+    about 4 N less, so the press follows the sensed force, not a place."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+    from lerobot_hdpl.envs.tomm import PALM_PAD_STIFFNESS_N_M, TommExpert
+
+    def held_forces(env, seed):
+        ep = run_expert_episode(env, seed=seed, options={"condition_index": 1})
+        assert ep.outcome == "success"
+        expert, states, actions = env.expert, np.asarray(ep.states), np.asarray(ep.actions)
+        t_contact, t_settle = expert._squeeze_window
+        held = range(int(expert.phase_steps["hold"]), int(expert.phase_steps["put_down"]))
+        return expert, states, actions, (int(np.ceil(t_contact)), int(np.ceil(t_settle))), states[list(held)][:, [3, 8]]
+
+    env = TommBoxLiftEnv(task="box_22cm", guarded_close=True, ease_grip=True, squeeze_by_force=True, render_mode=None)
+    expert, states, actions, (first, last), forces = held_forces(env, seed=4)
+    wanted = PALM_PAD_STIFFNESS_N_M * expert.squeeze_depth_m
+    assert np.abs(np.median(forces, axis=0) - wanted).max() < 1.5, (forces, wanted)
+    for k, sign in enumerate((1.0, -1.0)):  # left presses toward -y, right toward +y
+        t = first + 3
+        lateral = actions[t, 3 * k + 1] - expert.tremor[t + 1, 3 * k + 1]  # the command less the hand tremor
+        planned_n = PALM_PAD_STIFFNESS_N_M * sign * (expert._touches[k][1] - expert.trajectories[k](t + 1)[1])
+        press = np.clip(TommExpert.SQUEEZE_FORCE_GAIN * (planned_n - states[t, 5 * k + 3]) / PALM_PAD_STIFFNESS_N_M,
+                        -TommExpert.SQUEEZE_FORCE_STEP_M, TommExpert.SQUEEZE_FORCE_STEP_M)
+        assert lateral == pytest.approx(states[t, 5 * k + 1] - sign * press, abs=1e-5)
+
+    robot = env.robot
+    honest = robot.read_state
+    def reads_4n_more(data):
+        state = honest(data)
+        state[[3, 8]] += np.where(state[[3, 8]] > 0.5, 4.0, 0.0)  # only while touching
+        return state
+    robot.read_state = reads_4n_more
+    _, _, _, _, fooled = held_forces(env, seed=4)
+    shortfall = np.median(forces, axis=0) - np.median(fooled - 4.0, axis=0)  # the real forces, unfooled minus fooled
+    assert np.all((shortfall > 3.0) & (shortfall < 5.0)), shortfall
+    env.close()
+    with pytest.raises(ValueError, match="squeeze_by_force.*needs guarded_close"):
+        TommBoxLiftEnv(task="box_22cm", squeeze_by_force=True, render_mode=None)
+
+
 @pytest.mark.parametrize(("hesitation", "guarded", "match"), [(-1, True, "within 0..10"), (11, True, "within 0..10"),
                                                             (float("nan"), True, "within"),
                                                             ("long", True, "a number of control steps"),

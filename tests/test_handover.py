@@ -201,6 +201,9 @@ def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_re
     _collect_record(tmp_path / "hesitant", ease_grip=False, guarded_close=True, close_hesitation_steps=10.0)
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "d", str(tmp_path / "hesitant"))) == {
         "ease_grip": False, "guarded_close": True, "close_hesitation_steps": 10.0}
+    _collect_record(tmp_path / "by_force", ease_grip=True, guarded_close=True, squeeze_by_force=True)
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "f", str(tmp_path / "by_force"))) == {
+        "ease_grip": True, "guarded_close": True, "eased_grip_depth_m": 0.003, "squeeze_by_force": True}
 
 
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):

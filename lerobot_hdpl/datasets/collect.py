@@ -32,6 +32,10 @@ whatever box stands where, and closes each hand at a steady speed until its palm
 before its close and stop up to H steps part-way through it, each pause drawn on its own, as a
 teleoperator hesitates: the hands close late, out of step, and the first one waits at its face.
 
+`--squeeze-by-force` (with `--guarded-close`) has each hand press, from the touch until the set-down
+box has settled, by how far its palm's force is from the plan's (`BoxLiftEnv.squeeze_by_force`):
+the squeeze ends at a felt force, and each recorded command is a function of the force it sensed.
+
 `--placement-jitter-mm MM` places each demonstration's box up to MM from its table mark on each
 horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
 states spread wider around each position, as a person placing the box less carefully would make them.
@@ -67,7 +71,7 @@ RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
-                   "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0}
+                   "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -166,6 +170,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --guarded-close: each hand waits up to this many control steps before its close "
                              "and stops up to as long part-way through it, each pause drawn on its own (default 0: "
                              "no pauses; at most 10)")
+    parser.add_argument("--squeeze-by-force", action="store_true",
+                        help="with --guarded-close: from the touch until the set-down box has settled, each hand "
+                             "presses by how far its palm's force is from the plan's, step by step, so the squeeze "
+                             "ends at a felt force (default: at the plan's depth past the touch)")
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="place each demonstration's box up to this far from its table mark, uniform on each "
                              "horizontal axis (default 5, as the evaluation places it; at most 50)")
@@ -327,6 +335,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "eased_grip_depth_m": metres(args.eased_grip_depth_mm, RECORD_DEFAULTS["eased_grip_depth_m"]),
                 "guarded_close": args.guarded_close,
                 "close_hesitation_steps": args.close_hesitation_steps,
+                "squeeze_by_force": args.squeeze_by_force,
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
     existing = describe_existing(root)
     if existing is None:
@@ -449,6 +458,8 @@ def collect(args) -> int:
         raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
     if args.close_hesitation_steps and not args.guarded_close:
         raise CollectError("--close-hesitation-steps pauses the guarded close: it needs --guarded-close")
+    if args.squeeze_by_force and not args.guarded_close:
+        raise CollectError("--squeeze-by-force presses from the guarded close's touch: it needs --guarded-close")
     try:
         checked_close_hesitation(args.close_hesitation_steps, args.guarded_close)
     except ValueError as exc:
@@ -473,6 +484,7 @@ def collect(args) -> int:
                                                   eased_grip_depth_m=asked_eased_grip_depth_m,
                                                   guarded_close=args.guarded_close,
                                                   close_hesitation_steps=args.close_hesitation_steps,
+                                                  squeeze_by_force=args.squeeze_by_force,
                                                   position_jitter_m=asked_jitter_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()

@@ -145,6 +145,7 @@ class BoxLiftEnv(gym.Env):
         eased_grip_depth_m: float | None = None,
         guarded_close: bool = False,
         close_hesitation_steps: float = 0.0,
+        squeeze_by_force: bool = False,
         **box_overrides,
     ):
         super().__init__()
@@ -179,6 +180,14 @@ class BoxLiftEnv(gym.Env):
         # late, stopping short and waiting at a face for the other hand are then in the data, and a
         # close that ends at a time rather than at the touch does not fit it.
         self.close_hesitation_steps = checked_close_hesitation(close_hesitation_steps, self.guarded_close)
+        # With guarded_close: from the touch until the set-down box has settled, each hand presses by
+        # how far its palm's force is from the force the plan's squeeze would give (TOMM's palm pad
+        # is a spring), step by step, as a teleoperator squeezing by feel: the command is then a
+        # function of the sensed force, and a hand that is short of the face or past it is shown
+        # the press that corrects it.
+        if squeeze_by_force and not self.guarded_close:
+            raise ValueError("squeeze_by_force presses from the guarded close's touch: it needs guarded_close=True")
+        self.squeeze_by_force = bool(squeeze_by_force)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -89,13 +89,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--guarded-close", action="store_true",
                         help="TOMM: the demonstrator closes each hand by touch from a fixed pre-grasp pose "
                              "(`lerobot-hdpl collect --guarded-close`)")
+    parser.add_argument("--squeeze-by-force", action="store_true",
+                        help="with --guarded-close: each hand squeezes to a felt palm force "
+                             "(`lerobot-hdpl collect --squeeze-by-force`)")
     parser.add_argument("--ease-grip", action="store_true",
                         help="the demonstrator relaxes its squeeze before letting go (`lerobot-hdpl collect --ease-grip`)")
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
-        env = cls(task=task, guarded_close=args.guarded_close, ease_grip=args.ease_grip)
+        env = cls(task=task, guarded_close=args.guarded_close, ease_grip=args.ease_grip,
+                  squeeze_by_force=args.squeeze_by_force)
         counts = expert_outcomes(env, range(args.seeds), jitter_std=args.jitter_std,
                                  command_noise=args.command_noise)
         env.close()

@@ -58,6 +58,8 @@ PAD_HALF_THICKNESS_M = 0.01
 """The rangefinder sits at the pad centre (tomm.xml); this is subtracted to measure from the surface."""
 FORCE_LIMIT_N = 30.0
 """Hand force that stops the low-level controller (force_error)."""
+PALM_PAD_STIFFNESS_N_M = 500.0
+"""The palm pad's spring (tomm.xml, over its 3 cm of travel): newtons of palm force per metre pressed."""
 UR5_JOINT_SPEED_RAD_S = np.pi
 """UR5 joint speed limit (180 deg/s): the joint targets sent to the servos move at most this fast, as
 the real arm's controller enforces; a far jump in one command becomes a fast but bounded motion."""
@@ -216,10 +218,20 @@ class TommExpert(Expert):
     """With `guarded_close`: each hand's closing speed per control step, one draw per episode."""
     CLOSE_PAUSE_AT = (0.2, 0.8)
     """With `close_hesitation_steps`: where along its close each hand stops, as a fraction of the way."""
+    SQUEEZE_FORCE_GAIN = 1.0
+    """With `squeeze_by_force`: how much of the palm's force shortfall each command makes up; at 1
+    the hand presses by the shortfall over the pad's spring, all of it in one step (the hand keeps
+    to its command within a step here, and 0.5 followed the plan's force less closely)."""
+    SQUEEZE_FORCE_STEP_M = 0.012
+    """With `squeeze_by_force`: the most a command presses in or backs off along the palm normal,
+    the guarded close's fastest speed."""
 
     def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
+        self._squeeze_sensed_by = None  # with squeeze_by_force: the env whose palm forces the squeeze follows
         if env.guarded_close:
             self._plan_guarded_close(env, rng)
+            if env.squeeze_by_force:
+                self._squeeze_sensed_by = env
         else:
             self._plan(env, rng)
         rho = self.TREMOR_CORRELATION
@@ -357,6 +369,9 @@ class TommExpert(Expert):
             close = tuple(range(4, 4 + len(close_steps) - 1))
             keyframes.append(KeyframeTrajectory(steps, values, linear_segments=close))
         self.trajectories = keyframes
+        self._palm_normals = [out for *_, out, _, _, _, _ in plans]
+        self._touches = [touch for _, _, _, touch, *_ in plans]
+        self._squeeze_window = (t_contact, t_settle)
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
                             "release": t_settle, "retract": t_release}
         self.squeeze_depth_m = depth
@@ -376,7 +391,27 @@ class TommExpert(Expert):
     def action(self, step: int) -> np.ndarray:
         # The command for step `step` is where the hand should be one period later.
         tremor = self.tremor[min(step + 1, len(self.tremor) - 1)]
-        return np.concatenate([traj(step + 1) for traj in self.trajectories]) + tremor
+        planned = [traj(step + 1) for traj in self.trajectories]
+        if self._squeeze_sensed_by is not None and self._squeeze_window[0] <= step < self._squeeze_window[1]:
+            planned = self._squeeze_to_force(planned)
+        return np.concatenate(planned) + tremor
+
+    def _squeeze_to_force(self, planned: list[np.ndarray]) -> list[np.ndarray]:
+        """`squeeze_by_force`: each hand's command along its palm normal moves the hand from where it
+        is now by part of its palm's force shortfall (`SQUEEZE_FORCE_GAIN`), the force the plan's
+        depth past the touch would give on the pad's spring, so the press ends at a felt force,
+        not at a place; across the normal (fore-aft, up-down) the plan stands."""
+        env = self._squeeze_sensed_by
+        state = env.robot.read_state(env.data)  # what the policy observes at this step
+        squeezed = []
+        for k, (command, out, touch) in enumerate(zip(planned, self._palm_normals, self._touches, strict=True)):
+            hand, force = state[5 * k : 5 * k + 3].astype(np.float64), float(state[5 * k + 3])
+            wanted_n = PALM_PAD_STIFFNESS_N_M * max(float(np.dot(touch - command, out)), 0.0)
+            press = np.clip(self.SQUEEZE_FORCE_GAIN * (wanted_n - force) / PALM_PAD_STIFFNESS_N_M,
+                            -self.SQUEEZE_FORCE_STEP_M, self.SQUEEZE_FORCE_STEP_M)
+            along = float(np.dot(hand, out)) - press  # pressing is toward the box: against `out`
+            squeezed.append(command + out * (along - float(np.dot(command, out))))
+        return squeezed
 
 
 class TommBoxLiftEnv(BoxLiftEnv):

@@ -208,8 +208,9 @@ def run(args: argparse.Namespace) -> int:
         demonstrator.pop("eased_grip_depth_m", None)
     if demonstrator.get("guarded_close"):
         hesitation = demonstrator.get("close_hesitation_steps")
+        by_force = ", squeezing to a felt force" if demonstrator.get("squeeze_by_force") else ""
         print("[handover] demonstrator: closes by touch from a fixed pre-grasp pose"
-              f"{f', hesitating up to {hesitation:g} steps' if hesitation else ''} (as the policy's training "
+              f"{f', hesitating up to {hesitation:g} steps' if hesitation else ''}{by_force} (as the policy's training "
               "demonstrations, collect --guarded-close)", flush=True)
     env = gym.make(GYM_IDS[args.robot], task=task, squeeze_depth_m=squeeze_depth_m, **demonstrator)
     # The depth the env eases to: the recorded one, or its default where the data were not eased.
@@ -231,6 +232,7 @@ def run(args: argparse.Namespace) -> int:
          "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m,
          "guarded_close": bool(demonstrator.get("guarded_close")),
          "close_hesitation_steps": float(demonstrator.get("close_hesitation_steps", 0.0)),
+         "squeeze_by_force": bool(demonstrator.get("squeeze_by_force")),
          "phases": rows, "episodes": episodes}, indent=1))
     table = markdown(rows, args.robot, task, str(args.policy))
     (args.out / "handover.md").write_text(table)

@@ -45,7 +45,8 @@ def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
 
 def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     """The box-lift env arguments that make its demonstrator record as the policy's training
-    demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`, `close_hesitation_steps`);
+    demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`, `close_hesitation_steps`,
+    `squeeze_by_force`);
     {} where unknown: the plain demonstrator."""
     root = training_dataset(checkpoint)
     if root is None:
@@ -57,6 +58,8 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     hesitation = float(record["close_hesitation_steps"] or 0.0)
     if settings["guarded_close"] and hesitation:
         settings["close_hesitation_steps"] = hesitation
+    if settings["guarded_close"] and record["squeeze_by_force"]:
+        settings["squeeze_by_force"] = True
     return settings
 
 

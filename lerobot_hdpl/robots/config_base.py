@@ -33,6 +33,8 @@ class SimRobotConfig(RobotConfig):
             closes each hand until its palm meets the box (TOMM; `lerobot-hdpl collect --guarded-close`).
         close_hesitation_steps: with `guarded_close`, each hand's pauses before and within its close
             last up to this many control steps (0: none; `lerobot-hdpl collect --close-hesitation-steps`).
+        squeeze_by_force: with `guarded_close`, each hand squeezes to a felt palm force, not to a
+            depth (`lerobot-hdpl collect --squeeze-by-force`).
         position_jitter_m: box placement noise per episode, uniform on each horizontal axis (None:
             the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
     """
@@ -47,6 +49,7 @@ class SimRobotConfig(RobotConfig):
     eased_grip_depth_m: float | None = None
     guarded_close: bool = False
     close_hesitation_steps: float = 0.0
+    squeeze_by_force: bool = False
     position_jitter_m: float | None = None
 
 

@@ -15,7 +15,8 @@ up with real time; `lerobot-hdpl collect` records the exact protocol without tha
 `--robot.seed=<seed> --robot.condition_index=<condition_index> --robot.repetition=<repetition>`
 (the values of episode k in meta/hdpl_protocol.json), plus `--robot.position_jitter_m=<placement_jitter_m>`
 for a dataset recorded with `collect --placement-jitter-mm` and
-`--robot.close_hesitation_steps=<close_hesitation_steps>` for one recorded with `collect --close-hesitation-steps`.
+`--robot.close_hesitation_steps=<close_hesitation_steps>` for one recorded with `collect --close-hesitation-steps`
+(and `--robot.squeeze_by_force=true` for `collect --squeeze-by-force`).
 """
 
 from __future__ import annotations
@@ -80,6 +81,7 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
         env = gym.make(self.gym_id, task=self.config.task, ease_grip=self.config.ease_grip,
                        eased_grip_depth_m=self.config.eased_grip_depth_m, guarded_close=self.config.guarded_close,
                        close_hesitation_steps=self.config.close_hesitation_steps,
+                       squeeze_by_force=self.config.squeeze_by_force,
                        position_jitter_m=self.config.position_jitter_m, disable_env_checker=True)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
