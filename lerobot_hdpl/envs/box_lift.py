@@ -183,8 +183,9 @@ class BoxLiftEnv(gym.Env):
         # With guarded_close: from the touch until the set-down box has settled, each hand presses by
         # how far its palm's force is from the force the plan's squeeze would give (TOMM's palm pad
         # is a spring), step by step, as a teleoperator squeezing by feel: the command is then a
-        # function of the sensed force, and a hand that is short of the face or past it is shown
-        # the press that corrects it.
+        # function of the sensed force, and a hand short of the force it wants is shown the press
+        # that corrects it (only over the forces the demonstrations reach, under 13 N: a policy
+        # trained on them still presses on past them; docs/investigations.md, "Squeezing by feel").
         if squeeze_by_force and not self.guarded_close:
             raise ValueError("squeeze_by_force presses from the guarded close's touch: it needs guarded_close=True")
         self.squeeze_by_force = bool(squeeze_by_force)
