@@ -208,10 +208,10 @@ def run(args: argparse.Namespace) -> int:
         demonstrator.pop("eased_grip_depth_m", None)
     if demonstrator.get("guarded_close"):
         hesitation = demonstrator.get("close_hesitation_steps")
+        hesitating = f", hesitating up to {hesitation:g} steps" if hesitation else ""
         by_force = ", squeezing to a felt force" if demonstrator.get("squeeze_by_force") else ""
-        print("[handover] demonstrator: closes by touch from a fixed pre-grasp pose"
-              f"{f', hesitating up to {hesitation:g} steps' if hesitation else ''}{by_force} (as the policy's training "
-              "demonstrations, collect --guarded-close)", flush=True)
+        print(f"[handover] demonstrator: closes by touch from a fixed pre-grasp pose{hesitating}{by_force} "
+              "(as the policy's training demonstrations, collect --guarded-close)", flush=True)
     env = gym.make(GYM_IDS[args.robot], task=task, squeeze_depth_m=squeeze_depth_m, **demonstrator)
     # The depth the env eases to: the recorded one, or its default where the data were not eased.
     eased_grip_depth_m = env.unwrapped.eased_grip_depth_m if ease_grip else None
