@@ -114,6 +114,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --guarded-close: record a demonstrator that squeezes each hand to a felt palm "
                              "force, not to a depth (`lerobot-hdpl collect --squeeze-by-force`); a folder recorded "
                              "otherwise is refused")
+    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
+                        help="with --squeeze-by-force: record a demonstrator whose hands are pushed up to this far "
+                             "past their squeeze in the command sent only (`lerobot-hdpl collect "
+                             "--squeeze-overpress-mm`; default 0); a folder recorded with another value is refused")
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="record the demonstrations with each box placed up to this far from its table mark "
                              "(`lerobot-hdpl collect --placement-jitter-mm`; default 5, as the evaluation places it); "
@@ -187,7 +191,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               command_noise: float = 0.0, ease_grip: bool = False,
               eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
               placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0,
-              squeeze_by_force: bool = False) -> list[ConditionResult]:
+              squeeze_by_force: bool = False, squeeze_overpress_mm: float = 0.0) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -202,7 +206,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     (`collect --placement-jitter-mm`; the evaluations keep the env's 5 mm); `close_hesitation_steps`
     with the guarded close's hands pausing up to that long before and within it (`collect
     --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a felt force
-    (`collect --squeeze-by-force`).
+    (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that squeeze
+    in the commands sent (`collect --squeeze-overpress-mm`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -233,6 +238,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 *(["--guarded-close"] if guarded_close else []),
                 *(["--close-hesitation-steps", str(close_hesitation_steps)] if close_hesitation_steps else []),
                 *(["--squeeze-by-force"] if squeeze_by_force else []),
+                *(["--squeeze-overpress-mm", str(squeeze_overpress_mm)] if squeeze_overpress_mm else []),
                 *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
@@ -328,6 +334,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "placement_jitter_mm": placement_jitter_mm,
                                               "close_hesitation_steps": close_hesitation_steps,
                                               "squeeze_by_force": squeeze_by_force,
+                                              "squeeze_overpress_mm": squeeze_overpress_mm,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -406,7 +413,8 @@ def run(args: argparse.Namespace) -> int:
                   sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
                   ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
                   guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm,
-                  close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force)
+                  close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force,
+                  squeeze_overpress_mm=args.squeeze_overpress_mm)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

@@ -399,6 +399,46 @@ def test_a_squeeze_by_force_is_recorded_reaches_the_sim_and_is_checked(tmp_path,
     assert not (tmp_path / "bad").exists()  # refused before anything was recorded
 
 
+def test_squeeze_overpresses_are_recorded_sent_only_and_checked(tmp_path, capsys):
+    """`--squeeze-overpress-mm`: the protocol records it, the sim is pushed (the states differ from
+    the plain squeeze by force's), the dataset keeps the regulator's commands, and a resume with
+    another value, a value out of range or one without --squeeze-by-force is refused."""
+    root, plain = tmp_path / "pushed", tmp_path / "plain"
+    common = ("--robot", "tomm", "--storage", "png", "--guarded-close", "--ease-grip", "--squeeze-by-force",
+              "--episodes", "1")
+    assert collect.run(_args("--root", str(root), *common, "--squeeze-overpress-mm", "15")) == 0
+    assert collect.run(_args("--root", str(plain), *common)) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["squeeze_overpress_m"] == 0.015 and record["episodes"][0]["outcome"] == "success"
+    assert json.loads((plain / "meta" / collect.PROTOCOL_FILE).read_text())["squeeze_overpress_m"] == 0.0
+    pushed, unpushed = (LeRobotDataset(REPO, root=r) for r in (root, plain))
+    states = [_arrays(d, "observation.state") for d in (pushed, unpushed)]
+    actions = [_arrays(d, "action") for d in (pushed, unpushed)]
+    assert np.allclose(states[0][:40], states[1][:40]) and np.allclose(actions[0][:40], actions[1][:40])
+    assert states[0][:, [3, 8]].max() > states[1][:, [3, 8]].max() + 2.0  # the sim was pushed harder
+    # recorded: the regulator's commands, as the demonstrator alone records them with the pushes sent
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+    from lerobot_hdpl.envs.tomm import TommBoxLiftEnv
+
+    episode = record["episodes"][0]
+    env = TommBoxLiftEnv(task="taught", guarded_close=True, ease_grip=True, squeeze_by_force=True,
+                         squeeze_overpress_m=0.015, render_mode=None)
+    alone = run_expert_episode(env, seed=episode["seed"], options={"condition_index": episode["condition_index"],
+                                                                    "repetition": episode["repetition"]})
+    pushes = np.array([env.expert.overpress(t) for t in range(len(alone.actions))])
+    env.close()
+    assert np.abs(pushes).max() > 0.0074
+    np.testing.assert_allclose(actions[0][: len(alone.actions)], np.asarray(alone.actions), atol=1e-5)
+    assert collect.run(_args("--root", str(root), *common[:-1], "2")) == 2
+    assert "squeeze_overpress_m: folder has 0.015, this command asks for 0.0" in capsys.readouterr().err
+    for bad, message in ((("--guarded-close", "--squeeze-overpress-mm", "10"), "it needs squeeze_by_force"),
+                         (("--guarded-close", "--squeeze-by-force", "--squeeze-overpress-mm", "25"), "within 0..0.02 m"),
+                         (("--guarded-close", "--squeeze-by-force", "--squeeze-overpress-mm", "nan"), "within")):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), *bad)) == 2
+        assert message in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 @pytest.mark.parametrize("bad", ["-0.01", "nan", "inf"])
 def test_a_command_noise_that_is_not_a_finite_non_negative_number_is_refused(tmp_path, bad, capsys):
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "d"), "--command-noise", bad)) == 2

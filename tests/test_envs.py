@@ -565,6 +565,54 @@ def test_a_squeeze_by_force_follows_the_force_the_palm_senses():
         TommBoxLiftEnv(task="box_22cm", squeeze_by_force=True, render_mode=None)
 
 
+def test_squeeze_overpresses_are_sent_not_recorded_and_the_recorded_command_backs_off():
+    """`squeeze_overpress_m`: both hands are pushed past their squeeze together, within the squeeze
+    window and only in the command sent; the recorded commands are the regulator's, which back the
+    hand off where the push left the palm's force over the wanted one, and nothing before the
+    squeeze differs from the plain squeeze by force."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+    from lerobot_hdpl.envs.tomm import TommExpert
+
+    def episode(**kwargs):
+        env = TommBoxLiftEnv(task="box_22cm", guarded_close=True, ease_grip=True, squeeze_by_force=True,
+                             render_mode=None, **kwargs)
+        ep = run_expert_episode(env, seed=4, options={"condition_index": 1})
+        return env, ep
+
+    pushed_env, pushed = episode(squeeze_overpress_m=0.015)
+    plain_env, plain = episode()
+    assert pushed.outcome == plain.outcome == "success"
+    expert = pushed_env.expert
+    pushes = np.array([expert.overpress(t) for t in range(len(pushed.actions))])
+    lateral = pushes[:, [1, 4]]  # left hand's push toward -y, right's toward +y
+    active = np.flatnonzero(np.abs(lateral).max(axis=1) > 0)
+    first, last = expert._squeeze_window
+    assert active.size >= TommExpert.SQUEEZE_OVERPRESSES and first <= active.min() and active.max() < last
+    assert np.all(lateral[active, 0] < -0.0074) and np.all(lateral[active, 1] > 0.0074)  # both, 7.5-15 mm
+    assert np.all(np.abs(lateral).max(axis=0) <= 0.015) and not pushes[:, [0, 2, 3, 5]].any()
+    # the same plan and tremor: the push is drawn after them
+    np.testing.assert_array_equal(expert.tremor, plain_env.expert.tremor)
+    start = int(np.ceil(first))
+    np.testing.assert_array_equal(np.asarray(pushed.actions)[:start], np.asarray(plain.actions)[:start])
+    states, actions = np.asarray(pushed.states), np.asarray(pushed.actions)
+    after = active[np.isin(active + 1, active, invert=True)] + 1  # the first step after each push
+    forces = states[after][:, [3, 8]]
+    assert forces.max() > np.asarray(plain.states)[:, [3, 8]].max() + 2.0  # pushed past the plain squeeze's force
+    # where the push left a palm's force high, its recorded command backs away from the box
+    back_off = np.stack([actions[after, 1] - states[after, 1], states[after, 6] - actions[after, 4]], axis=1)
+    high = forces > 14.0
+    assert high.any() and np.all(back_off[high] > 0.002), (forces, back_off)
+    assert not plain_env.expert_overpress().any()
+    for e in (pushed_env, plain_env):
+        e.close()
+    with pytest.raises(ValueError, match="squeeze_overpress_m.*needs squeeze_by_force"):
+        TommBoxLiftEnv(task="box_22cm", guarded_close=True, squeeze_overpress_m=0.01, render_mode=None)
+    for bad in (-0.001, 0.021, float("nan"), "deep"):
+        with pytest.raises(ValueError, match="squeeze_overpress_m must"):
+            TommBoxLiftEnv(task="box_22cm", guarded_close=True, squeeze_by_force=True, squeeze_overpress_m=bad,
+                           render_mode=None)
+
+
 @pytest.mark.parametrize(("hesitation", "guarded", "match"), [(-1, True, "within 0..10"), (11, True, "within 0..10"),
                                                             (float("nan"), True, "within"),
                                                             ("long", True, "a number of control steps"),

@@ -35,6 +35,9 @@ teleoperator hesitates: the hands close late, out of step, and the first one wai
 `--squeeze-by-force` (with `--guarded-close`) has each hand press, from the touch until the set-down
 box has settled, by how far its palm's force is from the plan's (`BoxLiftEnv.squeeze_by_force`):
 the squeeze ends at a felt force, and each recorded command is a function of the force it sensed.
+`--squeeze-overpress-mm MM` (with `--squeeze-by-force`) pushes both hands up to MM past their squeeze
+a few times per episode, for 1-3 steps each, in the command sent only: the recorded commands are the
+regulator's, so the data show the back-off from a force well over the wanted one (DART for the squeeze).
 
 `--placement-jitter-mm MM` places each demonstration's box up to MM from its table mark on each
 horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
@@ -71,7 +74,8 @@ RETRY_SEED_STRIDE = 1000
 CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.position_index", "condition.repetition")
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
-                   "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False}
+                   "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False,
+                   "squeeze_overpress_m": 0.0}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -174,6 +178,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --guarded-close: from the touch until the set-down box has settled, each hand "
                              "presses by how far its palm's force is from the plan's, step by step, so the squeeze "
                              "ends at a felt force (default: at the plan's depth past the touch)")
+    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
+                        help="with --squeeze-by-force: push both hands up to this far past their squeeze four times "
+                             "per episode, 1-3 steps each, in the command sent only; the recorded command stays the "
+                             "regulator's, which backs off (default 0: never; at most 20)")
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="place each demonstration's box up to this far from its table mark, uniform on each "
                              "horizontal axis (default 5, as the evaluation places it; at most 50)")
@@ -336,6 +344,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "guarded_close": args.guarded_close,
                 "close_hesitation_steps": args.close_hesitation_steps,
                 "squeeze_by_force": args.squeeze_by_force,
+                "squeeze_overpress_m": args.squeeze_overpress_mm / 1000.0,
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
     existing = describe_existing(root)
     if existing is None:
@@ -386,7 +395,8 @@ def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, obje
 
     With `command_noise` > 0 the robot is sent each command plus `CommandNoise` drawn from `seed`,
     and the frame stores the teleoperator's clean command: the recorded action is the one that
-    leads back from where the noise put the arms (DART)."""
+    leads back from where the noise put the arms (DART). A sim recording over-presses
+    (`squeeze_overpress_m`) adds `robot.expert_overpress()` to the command sent in the same way."""
     from lerobot.utils.constants import ACTION, OBS_STR
     from lerobot.utils.feature_utils import build_dataset_frame
 
@@ -410,6 +420,9 @@ def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, obje
             sent = action
         else:
             sent = dict(zip(action, wander(np.array(list(action.values()), dtype=np.float64)).tolist(), strict=True))
+        push = robot.expert_overpress() if hasattr(robot, "expert_overpress") else None
+        if push is not None:
+            sent = {name: value + push[name] for name, value in sent.items()}
         robot.send_action(sent)  # after an early end the env holds still; length stays fixed
         frame = {**build_dataset_frame(dataset.features, obs, prefix=OBS_STR),
                  **build_dataset_frame(dataset.features, action, prefix=ACTION), **constant, "task": task}
@@ -427,7 +440,8 @@ def collect(args) -> int:
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
     from lerobot_hdpl.envs import ENVS
-    from lerobot_hdpl.envs.box_lift import checked_close_hesitation, checked_eased_grip_depth, checked_position_jitter
+    from lerobot_hdpl.envs.box_lift import (checked_close_hesitation, checked_eased_grip_depth,
+                                           checked_position_jitter, checked_squeeze_overpress)
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -461,6 +475,10 @@ def collect(args) -> int:
     if args.squeeze_by_force and not args.guarded_close:
         raise CollectError("--squeeze-by-force presses from the guarded close's touch: it needs --guarded-close")
     try:
+        checked_squeeze_overpress(args.squeeze_overpress_mm / 1000.0, args.squeeze_by_force)
+    except (TypeError, ValueError) as exc:
+        raise CollectError(f"--squeeze-overpress-mm: {exc} (the flag is in mm, needing --squeeze-by-force)") from None
+    try:
         checked_close_hesitation(args.close_hesitation_steps, args.guarded_close)
     except ValueError as exc:
         raise CollectError(f"--close-hesitation-steps: {exc}") from None
@@ -485,6 +503,7 @@ def collect(args) -> int:
                                                   guarded_close=args.guarded_close,
                                                   close_hesitation_steps=args.close_hesitation_steps,
                                                   squeeze_by_force=args.squeeze_by_force,
+                                                  squeeze_overpress_m=args.squeeze_overpress_mm / 1000.0,
                                                   position_jitter_m=asked_jitter_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()

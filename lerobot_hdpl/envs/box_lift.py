@@ -127,6 +127,25 @@ def checked_close_hesitation(steps, guarded_close: bool) -> float:
     return hesitation
 
 
+MAX_SQUEEZE_OVERPRESS_M = 0.02
+"""TOMM's palm pad has 3 cm of travel and a 7-12 N squeeze uses 14-24 mm of it: pressed further the pad
+bottoms out, and both hands 20 mm past their squeeze already reach the 30 N limit most times."""
+
+
+def checked_squeeze_overpress(overpress_m, squeeze_by_force: bool) -> float:
+    """The deepest over-press of `squeeze_overpress_m`, in metres (0: none); a clear error for
+    anything but 0..MAX_SQUEEZE_OVERPRESS_M, or an over-press without `squeeze_by_force`."""
+    try:
+        overpress = float(overpress_m or 0.0)
+    except (TypeError, ValueError):
+        raise ValueError(f"squeeze_overpress_m must be a number of metres, got {overpress_m!r}") from None
+    if not 0.0 <= overpress <= MAX_SQUEEZE_OVERPRESS_M:  # also refuses nan
+        raise ValueError(f"squeeze_overpress_m must be within 0..{MAX_SQUEEZE_OVERPRESS_M:g} m, got {overpress}")
+    if overpress and not squeeze_by_force:
+        raise ValueError("squeeze_overpress_m pushes past the squeeze by force's: it needs squeeze_by_force=True")
+    return overpress
+
+
 class BoxLiftEnv(gym.Env):
     """Bimanual box lifting with one `SimRobot`; subclasses set `robot_cls` (see tomm.py)."""
 
@@ -146,6 +165,7 @@ class BoxLiftEnv(gym.Env):
         guarded_close: bool = False,
         close_hesitation_steps: float = 0.0,
         squeeze_by_force: bool = False,
+        squeeze_overpress_m: float = 0.0,
         **box_overrides,
     ):
         super().__init__()
@@ -189,6 +209,11 @@ class BoxLiftEnv(gym.Env):
         if squeeze_by_force and not self.guarded_close:
             raise ValueError("squeeze_by_force presses from the guarded close's touch: it needs guarded_close=True")
         self.squeeze_by_force = bool(squeeze_by_force)
+        # With squeeze_by_force: the demonstrator's hands are pushed up to this far past their
+        # squeeze for a few steps at a time, in the command sent only (`expert_overpress`); what it
+        # records is the regulator's, so the back-off from a force well over its own is in the data
+        # (as DART puts the way back from a wandered path there).
+        self.squeeze_overpress_m = checked_squeeze_overpress(squeeze_overpress_m, self.squeeze_by_force)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.
@@ -475,6 +500,14 @@ class BoxLiftEnv(gym.Env):
         """The scripted demonstrator's next command (float32, the action space's shape)."""
         a = np.asarray(self.expert.action(self._step_count), dtype=np.float64)
         return np.clip(a, self.robot.action_low, self.robot.action_high).astype(np.float32)
+
+    def expert_overpress(self) -> np.ndarray:
+        """What to add to `expert_action()` in the command sent, not the one recorded, at this step:
+        the demonstrator's over-presses with `squeeze_overpress_m` (zeros otherwise)."""
+        overpress = getattr(self.expert, "overpress", None)
+        if not self.squeeze_overpress_m or overpress is None:
+            return np.zeros(self.action_space.shape, dtype=np.float64)
+        return np.asarray(overpress(self._step_count), dtype=np.float64)
 
     @property
     def outcome(self) -> str:

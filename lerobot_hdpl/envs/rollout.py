@@ -34,7 +34,8 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
     the kind a learned policy adds, the task tolerates. `command_noise` > 0 adds the slowly wandering
     `expert.CommandNoise` of that std, drawn as `lerobot-hdpl collect --command-noise` draws it; the
     episode's `actions` are then the clean commands, as that recording stores them. `on_step(unwrapped
-    env)` is called before each command is sent (a disturbance, e.g. experiments.disturbance.SidePush)."""
+    env)` is called before each command is sent (a disturbance, e.g. experiments.disturbance.SidePush).
+    With the env's `squeeze_overpress_m` its over-presses are added to the command sent, not to `actions`."""
     obs, info = env.reset(seed=seed, options=options)
     base = env.unwrapped
     noise_rng = np.random.default_rng(seed)
@@ -50,7 +51,10 @@ def run_expert_episode(env: gym.Env, seed: int, options: dict | None = None, kee
         action = base.expert_action()
         if jitter_std > 0:
             action = (action + noise_rng.normal(0.0, jitter_std, action.shape)).astype(action.dtype)
-        obs, _, terminated, truncated, info = env.step(action if wander is None else wander(action))
+        sent = action if wander is None else wander(action)
+        if base.squeeze_overpress_m:  # sent only, as collect sends it: `actions` keep the regulator's
+            sent = sent + base.expert_overpress()
+        obs, _, terminated, truncated, info = env.step(sent)
         ep.actions.append(action)
         ep.states.append(obs["agent_pos"])
         ep.heights.append(base.heights)
@@ -92,6 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--squeeze-by-force", action="store_true",
                         help="with --guarded-close: each hand squeezes to a felt palm force "
                              "(`lerobot-hdpl collect --squeeze-by-force`)")
+    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
+                        help="with --squeeze-by-force: push each hand up to this far past its squeeze a few steps at "
+                             "a time, in the command sent only (`lerobot-hdpl collect --squeeze-overpress-mm`)")
     parser.add_argument("--ease-grip", action="store_true",
                         help="the demonstrator relaxes its squeeze before letting go (`lerobot-hdpl collect --ease-grip`)")
     args = parser.parse_args(argv)
@@ -99,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
         env = cls(task=task, guarded_close=args.guarded_close, ease_grip=args.ease_grip,
-                  squeeze_by_force=args.squeeze_by_force)
+                  squeeze_by_force=args.squeeze_by_force, squeeze_overpress_m=args.squeeze_overpress_mm / 1000.0)
         counts = expert_outcomes(env, range(args.seeds), jitter_std=args.jitter_std,
                                  command_noise=args.command_noise)
         env.close()

@@ -225,6 +225,12 @@ class TommExpert(Expert):
     SQUEEZE_FORCE_STEP_M = 0.012
     """With `squeeze_by_force`: the most a command presses in or backs off along the palm normal,
     the guarded close's fastest speed."""
+    SQUEEZE_OVERPRESSES = 4
+    """With `squeeze_overpress_m`: how many times each hand is pushed past its squeeze, each drawn on its own."""
+    SQUEEZE_OVERPRESS_STEPS = (1, 3)
+    """With `squeeze_overpress_m`: how many control steps one over-press lasts (inclusive)."""
+    SQUEEZE_OVERPRESS_DEPTH = (0.5, 1.0)
+    """With `squeeze_overpress_m`: how deep one over-press goes, as a fraction of the deepest."""
 
     def __init__(self, env: BoxLiftEnv, rng: np.random.Generator):
         self._squeeze_sensed_by = None  # with squeeze_by_force: the env whose palm forces the squeeze follows
@@ -240,6 +246,31 @@ class TommExpert(Expert):
             noise[t] += rho * noise[t - 1]
         noise[0] = 0.0
         self.tremor = noise
+        self._overpresses = None
+        if self._squeeze_sensed_by is not None and env.squeeze_overpress_m:  # drawn last, only then
+            self._overpresses = self._plan_overpresses(env.squeeze_overpress_m, rng)
+
+    def _plan_overpresses(self, deepest_m: float, rng: np.random.Generator) -> np.ndarray:
+        """Per step, both hands' over-press offsets (`overpress`): `SQUEEZE_OVERPRESSES` times within
+        the squeeze window both hands are pushed along their palm normals into the box together, as a
+        squeeze too hard (one hand alone shoves the box toward the other rather than pressing it),
+        each time for `SQUEEZE_OVERPRESS_STEPS` steps and each hand part of `deepest_m` deep."""
+        offsets = np.zeros((EPISODE_STEPS + 2, 6))
+        first, last = int(np.ceil(self._squeeze_window[0])), int(np.floor(self._squeeze_window[1]))
+        low, high = self.SQUEEZE_OVERPRESS_STEPS
+        for _ in range(self.SQUEEZE_OVERPRESSES):
+            start, steps = int(rng.integers(first, last)), int(rng.integers(low, high + 1))
+            for k, out in enumerate(self._palm_normals):
+                depth = deepest_m * rng.uniform(*self.SQUEEZE_OVERPRESS_DEPTH)
+                offsets[start : min(start + steps, last), 3 * k : 3 * k + 3] = -out * depth
+        return offsets
+
+    def overpress(self, step: int) -> np.ndarray:
+        """With `BoxLiftEnv.squeeze_overpress_m`: how far past its command each hand is pushed at
+        `step`, in the command sent only (see `BoxLiftEnv.expert_overpress`); zeros otherwise."""
+        if self._overpresses is None:
+            return np.zeros(6)
+        return self._overpresses[min(step, len(self._overpresses) - 1)]
 
     @staticmethod
     def _frame(env: BoxLiftEnv) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -35,6 +35,10 @@ class SimRobotConfig(RobotConfig):
             last up to this many control steps (0: none; `lerobot-hdpl collect --close-hesitation-steps`).
         squeeze_by_force: with `guarded_close`, each hand squeezes to a felt palm force, not to a
             depth (`lerobot-hdpl collect --squeeze-by-force`).
+        squeeze_overpress_m: with `squeeze_by_force`, how far past its squeeze each hand is pushed at
+            most, a few steps at a time, in the command sent only (0: never; `lerobot-hdpl collect
+            --squeeze-overpress-mm`, which adds the robot's `expert_overpress()` to what it sends;
+            `lerobot-record` sends the teleoperator's command as it is).
         position_jitter_m: box placement noise per episode, uniform on each horizontal axis (None:
             the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
     """
@@ -50,6 +54,7 @@ class SimRobotConfig(RobotConfig):
     guarded_close: bool = False
     close_hesitation_steps: float = 0.0
     squeeze_by_force: bool = False
+    squeeze_overpress_m: float = 0.0
     position_jitter_m: float | None = None
 
 

@@ -16,7 +16,9 @@ up with real time; `lerobot-hdpl collect` records the exact protocol without tha
 (the values of episode k in meta/hdpl_protocol.json), plus `--robot.position_jitter_m=<placement_jitter_m>`
 for a dataset recorded with `collect --placement-jitter-mm` and
 `--robot.close_hesitation_steps=<close_hesitation_steps>` for one recorded with `collect --close-hesitation-steps`
-(and `--robot.squeeze_by_force=true` for `collect --squeeze-by-force`).
+(and `--robot.squeeze_by_force=true` for `collect --squeeze-by-force`). An episode recorded with
+`collect --squeeze-overpress-mm` replays without its pushes, which were sent but not recorded (as
+`--command-noise`'s), so its palms press less than they did.
 """
 
 from __future__ import annotations
@@ -82,6 +84,7 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
                        eased_grip_depth_m=self.config.eased_grip_depth_m, guarded_close=self.config.guarded_close,
                        close_hesitation_steps=self.config.close_hesitation_steps,
                        squeeze_by_force=self.config.squeeze_by_force,
+                       squeeze_overpress_m=self.config.squeeze_overpress_m,
                        position_jitter_m=self.config.position_jitter_m, disable_env_checker=True)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
@@ -145,6 +148,14 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
         else:
             q = np.asarray(self.unwrapped.expert_action(), dtype=np.float32)
         return {n: float(v) for n, v in zip(self.action_keys, q, strict=True)}
+
+    def expert_overpress(self) -> dict | None:
+        """With `squeeze_overpress_m`: the demonstrator's over-press to add to the command sent this
+        step, named as `expert_action()` (the recorded command stays the expert's); None otherwise."""
+        if not self.config.squeeze_overpress_m or self.episode_done:
+            return None
+        push = self.unwrapped.expert_overpress()
+        return {n: float(v) for n, v in zip(self.action_keys, push, strict=True)}
 
     @check_if_not_connected
     def disconnect(self) -> None:
