@@ -431,7 +431,7 @@ def test_squeeze_overpresses_are_recorded_sent_only_and_checked(tmp_path, capsys
     np.testing.assert_allclose(actions[0][: len(alone.actions)], np.asarray(alone.actions), atol=1e-5)
     assert collect.run(_args("--root", str(root), *common[:-1], "2")) == 2
     assert "squeeze_overpress_m: folder has 0.015, this command asks for 0.0" in capsys.readouterr().err
-    for bad, message in ((("--guarded-close", "--squeeze-overpress-mm", "10"), "it needs squeeze_by_force"),
+    for bad, message in ((("--guarded-close", "--squeeze-overpress-mm", "10"), "it needs --squeeze-by-force"),
                          (("--guarded-close", "--squeeze-by-force", "--squeeze-overpress-mm", "25"), "within 0..0.02 m"),
                          (("--guarded-close", "--squeeze-by-force", "--squeeze-overpress-mm", "nan"), "within")):
         assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), *bad)) == 2

@@ -420,7 +420,7 @@ def _record_episode(dataset, robot, teleop, plan: dict, protocol: Protocol, obje
             sent = action
         else:
             sent = dict(zip(action, wander(np.array(list(action.values()), dtype=np.float64)).tolist(), strict=True))
-        push = robot.expert_overpress() if hasattr(robot, "expert_overpress") else None
+        push = robot.expert_overpress()  # collect drives a sim robot: None unless it over-presses
         if push is not None:
             sent = {name: value + push[name] for name, value in sent.items()}
         robot.send_action(sent)  # after an early end the env holds still; length stays fixed
@@ -440,8 +440,9 @@ def collect(args) -> int:
     import lerobot_hdpl  # noqa: F401  (registers robots and teleoperators)
     from lerobot_hdpl.datasets.hub import validate_repo_id, write_card
     from lerobot_hdpl.envs import ENVS
-    from lerobot_hdpl.envs.box_lift import (checked_close_hesitation, checked_eased_grip_depth,
-                                           checked_position_jitter, checked_squeeze_overpress)
+    from lerobot_hdpl.envs.box_lift import (MAX_SQUEEZE_OVERPRESS_M, checked_close_hesitation,
+                                           checked_eased_grip_depth, checked_position_jitter,
+                                           checked_squeeze_overpress)
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -474,10 +475,12 @@ def collect(args) -> int:
         raise CollectError("--close-hesitation-steps pauses the guarded close: it needs --guarded-close")
     if args.squeeze_by_force and not args.guarded_close:
         raise CollectError("--squeeze-by-force presses from the guarded close's touch: it needs --guarded-close")
+    if args.squeeze_overpress_mm and not args.squeeze_by_force:
+        raise CollectError("--squeeze-overpress-mm pushes past the squeeze by force: it needs --squeeze-by-force")
     try:
         checked_squeeze_overpress(args.squeeze_overpress_mm / 1000.0, args.squeeze_by_force)
-    except (TypeError, ValueError) as exc:
-        raise CollectError(f"--squeeze-overpress-mm: {exc} (the flag is in mm, needing --squeeze-by-force)") from None
+    except ValueError as exc:
+        raise CollectError(f"--squeeze-overpress-mm (in mm, at most {MAX_SQUEEZE_OVERPRESS_M * 1000:g}): {exc}") from None
     try:
         checked_close_hesitation(args.close_hesitation_steps, args.guarded_close)
     except ValueError as exc:

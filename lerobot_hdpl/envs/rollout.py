@@ -97,8 +97,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="with --guarded-close: each hand squeezes to a felt palm force "
                              "(`lerobot-hdpl collect --squeeze-by-force`)")
     parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
-                        help="with --squeeze-by-force: push each hand up to this far past its squeeze a few steps at "
-                             "a time, in the command sent only (`lerobot-hdpl collect --squeeze-overpress-mm`)")
+                        help="with --squeeze-by-force: push both hands up to this far past their squeeze a few steps "
+                             "at a time, in the command sent only (`lerobot-hdpl collect --squeeze-overpress-mm`)")
     parser.add_argument("--ease-grip", action="store_true",
                         help="the demonstrator relaxes its squeeze before letting go (`lerobot-hdpl collect --ease-grip`)")
     args = parser.parse_args(argv)

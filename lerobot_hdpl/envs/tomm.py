@@ -226,7 +226,7 @@ class TommExpert(Expert):
     """With `squeeze_by_force`: the most a command presses in or backs off along the palm normal,
     the guarded close's fastest speed."""
     SQUEEZE_OVERPRESSES = 4
-    """With `squeeze_overpress_m`: how many times each hand is pushed past its squeeze, each drawn on its own."""
+    """With `squeeze_overpress_m`: how many times both hands are pushed past their squeeze, at steps drawn on their own."""
     SQUEEZE_OVERPRESS_STEPS = (1, 3)
     """With `squeeze_overpress_m`: how many control steps one over-press lasts (inclusive)."""
     SQUEEZE_OVERPRESS_DEPTH = (0.5, 1.0)
