@@ -137,7 +137,8 @@ def recorded_setting(root: Path, key: str) -> object | None:
 
 
 def metres(value_mm: float | None, default_m: float | None = None) -> float | None:
-    """A `--...-mm` flag's value in metres (`--eased-grip-depth-mm`, `--placement-jitter-mm`);
+    """A `--...-mm` flag's value in metres (`--eased-grip-depth-mm`, `--placement-jitter-mm`,
+    `--squeeze-overpress-mm`);
     `default_m` where it was not given (the `RECORD_DEFAULTS` value: what the recording then uses)."""
     return default_m if value_mm is None else value_mm / 1000
 
@@ -344,7 +345,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "guarded_close": args.guarded_close,
                 "close_hesitation_steps": args.close_hesitation_steps,
                 "squeeze_by_force": args.squeeze_by_force,
-                "squeeze_overpress_m": args.squeeze_overpress_mm / 1000.0,
+                "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
     existing = describe_existing(root)
     if existing is None:
@@ -477,8 +478,9 @@ def collect(args) -> int:
         raise CollectError("--squeeze-by-force presses from the guarded close's touch: it needs --guarded-close")
     if args.squeeze_overpress_mm and not args.squeeze_by_force:
         raise CollectError("--squeeze-overpress-mm pushes past the squeeze by force: it needs --squeeze-by-force")
+    asked_overpress_m = metres(args.squeeze_overpress_mm)
     try:
-        checked_squeeze_overpress(args.squeeze_overpress_mm / 1000.0, args.squeeze_by_force)
+        checked_squeeze_overpress(asked_overpress_m, args.squeeze_by_force)
     except ValueError as exc:
         raise CollectError(f"--squeeze-overpress-mm (in mm, at most {MAX_SQUEEZE_OVERPRESS_M * 1000:g}): {exc}") from None
     try:
@@ -506,7 +508,7 @@ def collect(args) -> int:
                                                   guarded_close=args.guarded_close,
                                                   close_hesitation_steps=args.close_hesitation_steps,
                                                   squeeze_by_force=args.squeeze_by_force,
-                                                  squeeze_overpress_m=args.squeeze_overpress_mm / 1000.0,
+                                                  squeeze_overpress_m=asked_overpress_m,
                                                   position_jitter_m=asked_jitter_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
