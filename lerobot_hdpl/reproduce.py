@@ -28,6 +28,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from lerobot_hdpl.datasets.collect import MAX_DEMOS_PER_CONDITION, PROTOCOLS
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
@@ -54,7 +55,6 @@ from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES, FIGURE_RECORDS
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
 """The paper's comparison; the default of --policies."""
 ALL_POLICIES = POLICIES + BASELINE_POLICIES
-PROTOCOL_EPISODES = {"tomm": 24, "airec": 48}
 EPISODE_FRAMES = {"tomm": 180, "airec": 151}
 TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
 # With --temperature-anneal-from: the share of the steps trained at the soft start, then the share the
@@ -122,6 +122,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="record the demonstrations with each box placed up to this far from its table mark "
                              "(`lerobot-hdpl collect --placement-jitter-mm`; default 5, as the evaluation places it); "
                              "a folder recorded with another value is refused")
+    parser.add_argument("--demos-per-condition", type=int, default=None,
+                        help="record this many demonstrations of each condition (`lerobot-hdpl collect "
+                             "--demos-per-condition`; default 4, the paper's: 24 TOMM / 48 AIREC episodes); a folder "
+                             "recorded with another count is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -191,7 +195,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               command_noise: float = 0.0, ease_grip: bool = False,
               eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
               placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0,
-              squeeze_by_force: bool = False, squeeze_overpress_mm: float = 0.0) -> list[ConditionResult]:
+              squeeze_by_force: bool = False, squeeze_overpress_mm: float = 0.0,
+              demos_per_condition: int | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -207,7 +212,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     with the guarded close's hands pausing up to that long before and within it (`collect
     --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a felt force
     (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that squeeze
-    in the commands sent (`collect --squeeze-overpress-mm`).
+    in the commands sent (`collect --squeeze-overpress-mm`); `demos_per_condition` with that many
+    demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -224,7 +230,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     start = time.perf_counter()
     dataset_root = out / "dataset"
-    n_episodes = PROTOCOL_EPISODES[robot] if budget.episodes is None else budget.episodes
+    protocol = PROTOCOLS[robot]
+    if demos_per_condition is not None:
+        protocol = dataclasses.replace(protocol, demos_per_condition=demos_per_condition)
+    n_episodes = protocol.n_episodes if budget.episodes is None else budget.episodes
     # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
     reusing = (recorded_episodes(dataset_root) or 0) >= n_episodes
     print(f"[reproduce] {robot}: " + (f"reusing the {n_episodes} demonstrations in {dataset_root}"
@@ -239,7 +248,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 *(["--close-hesitation-steps", str(close_hesitation_steps)] if close_hesitation_steps else []),
                 *(["--squeeze-by-force"] if squeeze_by_force else []),
                 *(["--squeeze-overpress-mm", str(squeeze_overpress_mm)] if squeeze_overpress_mm else []),
-                *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else [])],
+                *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else []),
+                *(["--demos-per-condition", str(demos_per_condition)] if demos_per_condition is not None else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -335,6 +345,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "close_hesitation_steps": close_hesitation_steps,
                                               "squeeze_by_force": squeeze_by_force,
                                               "squeeze_overpress_mm": squeeze_overpress_mm,
+                                              "demos_per_condition": protocol.demos_per_condition,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -407,6 +418,9 @@ def run(args: argparse.Namespace) -> int:
                                  **{field: getattr(args, field) for field in SARNN_FIELD_OVERRIDES
                                     if getattr(args, field) is not None})
     check_sarnn_overrides(budget)
+    if args.demos_per_condition is not None and not 1 <= args.demos_per_condition <= MAX_DEMOS_PER_CONDITION:
+        raise SystemExit(f"lerobot-hdpl reproduce: --demos-per-condition must be 1..{MAX_DEMOS_PER_CONDITION}, "
+                         f"got {args.demos_per_condition}")
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
@@ -414,7 +428,7 @@ def run(args: argparse.Namespace) -> int:
                   ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
                   guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm,
                   close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force,
-                  squeeze_overpress_mm=args.squeeze_overpress_mm)
+                  squeeze_overpress_mm=args.squeeze_overpress_mm, demos_per_condition=args.demos_per_condition)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

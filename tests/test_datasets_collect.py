@@ -469,6 +469,35 @@ def test_a_close_hesitation_is_recorded_reaches_the_sim_and_is_checked(tmp_path,
         assert not (tmp_path / "bad").exists()  # refused before anything was recorded
 
 
+def test_more_demonstrations_per_condition_are_planned_recorded_and_checked(tmp_path, capsys):
+    # folders recorded before the flag existed hold the paper's 4 per condition
+    assert collect.RECORD_DEFAULTS["demos_per_condition"] == collect.PROTOCOLS["tomm"].demos_per_condition == 4
+    root = tmp_path / "twice"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png", "--demos-per-condition", "2")
+    assert collect.run(_args(*common, "--episodes", "3")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["demos_per_condition"] == 2 and record["episodes_planned"] == 12
+    # two of each condition: the third episode is the second condition's first
+    assert [(e["condition_index"], e["repetition"]) for e in record["episodes"]] == [(0, 0), (0, 1), (1, 0)]
+    ds = LeRobotDataset(REPO, root=root)
+    episodes = np.asarray(ds.hf_dataset["episode_index"])
+    repetitions = _arrays(ds, "condition.repetition")[:, 0]
+    widths = _arrays(ds, "condition.width_m")[:, 0]
+    assert [int(repetitions[episodes == i][0]) for i in range(3)] == [0, 1, 0]
+    # the sim was reset to those conditions: the 26 cm box twice, then the 32 cm one at the same mark
+    assert [round(float(widths[episodes == i][0]), 2) for i in range(3)] == [0.26, 0.26, 0.32]
+    assert "2 demonstrations per condition, 12 episodes (the paper: 4, 24)" in (root / "README.md").read_text()
+    # a resume asking for the paper's count is refused, naming the field; so is a 13th episode of 12
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--storage", "png", "--episodes", "4")) == 2
+    assert "demos_per_condition: folder has 2, this command asks for 4" in capsys.readouterr().err
+    assert collect.run(_args(*common, "--episodes", "13")) == 2
+    assert "--episodes must be 1..12" in capsys.readouterr().err
+    for bad in ("0", "41"):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), "--demos-per-condition", bad)) == 2
+        assert f"--demos-per-condition must be 1..40, got {bad}" in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 def test_a_placement_jitter_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
     from lerobot_hdpl.envs.box_lift import DEFAULT_POSITION_JITTER_M
 

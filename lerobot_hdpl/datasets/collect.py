@@ -43,6 +43,9 @@ regulator's, so the data show the back-off from a force well over the wanted one
 horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
 states spread wider around each position, as a person placing the box less carefully would make them.
 
+`--demos-per-condition N` records N demonstrations of each condition instead of the paper's 4
+(TOMM 6 x N episodes, AIREC 12 x N): episode i then has condition i // N and repetition i % N.
+
 An interrupted run keeps every finished episode: on Ctrl-C, SIGTERM or an error the episode
 in progress is dropped and the dataset finalized, so stock `LeRobotDataset` reads it at once,
 and running the same command again resumes after the last finished episode. Against a hard
@@ -55,6 +58,7 @@ refused with a message saying what is there.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import logging
 import os
@@ -75,7 +79,7 @@ CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.posi
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
                    "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False,
-                   "squeeze_overpress_m": 0.0}
+                   "squeeze_overpress_m": 0.0, "demos_per_condition": 4}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -90,6 +94,10 @@ class Protocol:
     @property
     def n_episodes(self) -> int:
         return self.n_conditions * self.demos_per_condition
+
+
+MAX_DEMOS_PER_CONDITION = 40
+"""`--demos-per-condition` at most: 10x the paper's, 240 TOMM / 480 AIREC episodes."""
 
 
 PROTOCOLS = {
@@ -186,6 +194,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="place each demonstration's box up to this far from its table mark, uniform on each "
                              "horizontal axis (default 5, as the evaluation places it; at most 50)")
+    parser.add_argument("--demos-per-condition", type=int, default=None,
+                        help="demonstrations of each condition (default 4, the paper's: 24 TOMM / 48 AIREC episodes; "
+                             f"at most {MAX_DEMOS_PER_CONDITION})")
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
@@ -228,6 +239,15 @@ def _features(robot, use_videos: bool, objects: list[str]) -> dict:
     features["condition.position_index"] = {"dtype": "int64", "shape": (1,), "names": ["position_index"]}
     features["condition.repetition"] = {"dtype": "int64", "shape": (1,), "names": ["repetition"]}
     return features
+
+
+def protocol_note(protocol: Protocol) -> str:
+    """The dataset card's line on a protocol that differs from the paper's count ("" where it does not)."""
+    paper = PROTOCOLS[protocol.family]
+    if protocol.demos_per_condition == paper.demos_per_condition:
+        return ""
+    return (f"This recording departs from the protocol above: {protocol.demos_per_condition} demonstrations per "
+            f"condition, {protocol.n_episodes} episodes (the paper: {paper.demos_per_condition}, {paper.n_episodes}).")
 
 
 def task_string(condition: dict) -> str:
@@ -346,7 +366,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "close_hesitation_steps": args.close_hesitation_steps,
                 "squeeze_by_force": args.squeeze_by_force,
                 "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
-                "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"])}
+                "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"]),
+                "demos_per_condition": protocol.demos_per_condition}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -449,6 +470,11 @@ def collect(args) -> int:
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
 
     protocol = PROTOCOLS[args.robot]
+    if args.demos_per_condition is not None:
+        if not 1 <= args.demos_per_condition <= MAX_DEMOS_PER_CONDITION:
+            raise CollectError(f"--demos-per-condition must be 1..{MAX_DEMOS_PER_CONDITION}, "
+                               f"got {args.demos_per_condition}")
+        protocol = dataclasses.replace(protocol, demos_per_condition=args.demos_per_condition)
     repo_id = args.repo_id or default_repo_id(args.robot)
     try:
         validate_repo_id(repo_id)
@@ -584,7 +610,7 @@ def collect(args) -> int:
         _write_json_atomic(sidecar, record)
         shutil.rmtree(root / CHECKPOINT_DIR, ignore_errors=True)
     final = LeRobotDataset(repo_id, root=root)
-    write_card(final, protocol.family)
+    write_card(final, protocol.family, extra=protocol_note(protocol))
     outcomes = {}
     for ep in record["episodes"]:
         outcomes[ep["outcome"]] = outcomes.get(ep["outcome"], 0) + 1
@@ -593,7 +619,7 @@ def collect(args) -> int:
     if args.push:
         from lerobot_hdpl.datasets.hub import push_dataset
 
-        push_dataset(final, protocol.family, private=args.private or None)
+        push_dataset(final, protocol.family, private=args.private or None, extra=protocol_note(protocol))
     return 0
 
 

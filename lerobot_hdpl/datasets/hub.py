@@ -104,12 +104,12 @@ def write_card(dataset, family: str, extra: str = "") -> Path:
     return path
 
 
-def push_dataset(dataset, family: str, private: bool | None = None, **kwargs) -> None:
-    """`LeRobotDataset.push_to_hub` with this project's card and tags."""
+def push_dataset(dataset, family: str, private: bool | None = None, extra: str = "", **kwargs) -> None:
+    """`LeRobotDataset.push_to_hub` with this project's card and tags (`extra`: as for `write_card`)."""
     validate_repo_id(dataset.repo_id)
     robot_type = dataset.meta.robot_type
     dataset.push_to_hub(
-        tags=card_tags(family, robot_type), private=private, **card_kwargs(family, robot_type), **kwargs
+        tags=card_tags(family, robot_type), private=private, **card_kwargs(family, robot_type, extra), **kwargs
     )
 
 
