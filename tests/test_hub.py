@@ -74,7 +74,7 @@ def test_push_uploads_the_dataset_and_card(tomm_dataset, monkeypatch):
             mock.patch.object(repocard, "upload_file", fake_upload_file), \
             mock.patch.object(repocard.RepoCard, "validate", lambda self, repo_type=None: None):
         ds = LeRobotDataset(REPO, root=tomm_dataset)
-        hub.push_dataset(ds, "tomm", private=True)
+        hub.push_dataset(ds, "tomm", private=True, extra="Recorded with 8 demonstrations per condition.")
 
     assert calls["create_repo"] == [{"repo_id": REPO, "private": True, "repo_type": "dataset", "exist_ok": True}]
     (upload,) = calls["upload_folder"]
@@ -93,6 +93,7 @@ def test_push_uploads_the_dataset_and_card(tomm_dataset, monkeypatch):
     assert card_call["path_in_repo"] == "README.md" and card_call["repo_type"] == "dataset"
     assert "tomm_sim" in _front_matter(card_text["README.md"])["tags"]
     assert "24 episodes" in card_text["README.md"]
+    assert "Recorded with 8 demonstrations per condition." in card_text["README.md"]  # collect's departure note
 
 
 def test_push_rejects_a_malformed_repo_id(tomm_dataset):
@@ -177,11 +178,11 @@ def test_offline_policy_checkpoint_from_a_prepared_hub_cache(tomm_dataset, tmp_p
 
 def test_collect_push_flag_pushes_the_finished_dataset(tmp_path, monkeypatch):
     pushed = []
-    monkeypatch.setattr(hub, "push_dataset", lambda ds, family, private=None: pushed.append((ds.repo_id, family,
-                                                                                              ds.num_episodes, private)))
+    monkeypatch.setattr(hub, "push_dataset", lambda ds, family, private=None, extra="": pushed.append(
+        (ds.repo_id, family, ds.num_episodes, private, extra)))
     parser = argparse.ArgumentParser()
     collect.add_arguments(parser)
     args = parser.parse_args(["--robot", "tomm", "--root", str(tmp_path / "p"), "--repo-id", "me/pushed",
                               "--episodes", "1", "--storage", "png", "--push", "--private", "--no-progress"])
     assert collect.run(args) == 0
-    assert pushed == [("me/pushed", "tomm", 1, True)]
+    assert pushed == [("me/pushed", "tomm", 1, True, "")]  # the paper's protocol: no departure noted
