@@ -28,7 +28,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from lerobot_hdpl.datasets.collect import MAX_DEMOS_PER_CONDITION, PROTOCOLS
+from lerobot_hdpl.datasets.collect import PROTOCOLS, protocol_for
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
@@ -55,7 +55,6 @@ from lerobot_hdpl.figures import COMPARISON_FIGURE, FIGURE_FILES, FIGURE_RECORDS
 POLICIES = ("hierarchical_sarnn", "single_sarnn")
 """The paper's comparison; the default of --policies."""
 ALL_POLICIES = POLICIES + BASELINE_POLICIES
-EPISODE_FRAMES = {"tomm": 180, "airec": 151}
 TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
 # With --temperature-anneal-from: the share of the steps trained at the soft start, then the share the
 # anneal to the final temperature takes; the rest trains at the final one, as inference runs.
@@ -162,7 +161,7 @@ def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
                   for field in SARNN_FIELD_OVERRIDES}
     return {
         "batch_size": budget.batch_size,
-        "policy.sequence_length": EPISODE_FRAMES[robot],
+        "policy.sequence_length": PROTOCOLS[robot].frames,
         "policy.start_at_episode_start": True,
         "policy.optimizer_lr": budget.learning_rate,
         "policy.image_loss_pair_fraction": budget.image_loss_pair_fraction,
@@ -230,9 +229,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     start = time.perf_counter()
     dataset_root = out / "dataset"
-    protocol = PROTOCOLS[robot]
-    if demos_per_condition is not None:
-        protocol = dataclasses.replace(protocol, demos_per_condition=demos_per_condition)
+    protocol = protocol_for(robot, demos_per_condition)
     n_episodes = protocol.n_episodes if budget.episodes is None else budget.episodes
     # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
     reusing = (recorded_episodes(dataset_root) or 0) >= n_episodes
@@ -418,9 +415,10 @@ def run(args: argparse.Namespace) -> int:
                                  **{field: getattr(args, field) for field in SARNN_FIELD_OVERRIDES
                                     if getattr(args, field) is not None})
     check_sarnn_overrides(budget)
-    if args.demos_per_condition is not None and not 1 <= args.demos_per_condition <= MAX_DEMOS_PER_CONDITION:
-        raise SystemExit(f"lerobot-hdpl reproduce: --demos-per-condition must be 1..{MAX_DEMOS_PER_CONDITION}, "
-                         f"got {args.demos_per_condition}")
+    try:
+        protocol_for(args.robot, args.demos_per_condition)  # refused before anything is recorded
+    except ValueError as error:
+        raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,

@@ -241,6 +241,17 @@ def _features(robot, use_videos: bool, objects: list[str]) -> dict:
     return features
 
 
+def protocol_for(robot: str, demos_per_condition: int | None = None) -> Protocol:
+    """`robot`'s protocol, with `demos_per_condition` demonstrations of each condition where given (None:
+    the paper's 4); a ValueError naming `--demos-per-condition` for a count outside 1..MAX_DEMOS_PER_CONDITION."""
+    protocol = PROTOCOLS[robot]
+    if demos_per_condition is None:
+        return protocol
+    if not 1 <= demos_per_condition <= MAX_DEMOS_PER_CONDITION:
+        raise ValueError(f"--demos-per-condition must be 1..{MAX_DEMOS_PER_CONDITION}, got {demos_per_condition}")
+    return dataclasses.replace(protocol, demos_per_condition=demos_per_condition)
+
+
 def protocol_note(protocol: Protocol) -> str:
     """The dataset card's line on a protocol that differs from the paper's count ("" where it does not)."""
     paper = PROTOCOLS[protocol.family]
@@ -469,12 +480,10 @@ def collect(args) -> int:
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
 
-    protocol = PROTOCOLS[args.robot]
-    if args.demos_per_condition is not None:
-        if not 1 <= args.demos_per_condition <= MAX_DEMOS_PER_CONDITION:
-            raise CollectError(f"--demos-per-condition must be 1..{MAX_DEMOS_PER_CONDITION}, "
-                               f"got {args.demos_per_condition}")
-        protocol = dataclasses.replace(protocol, demos_per_condition=args.demos_per_condition)
+    try:
+        protocol = protocol_for(args.robot, args.demos_per_condition)
+    except ValueError as exc:
+        raise CollectError(str(exc)) from None
     repo_id = args.repo_id or default_repo_id(args.robot)
     try:
         validate_repo_id(repo_id)
