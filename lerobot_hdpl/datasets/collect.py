@@ -619,7 +619,8 @@ def collect(args) -> int:
         _write_json_atomic(sidecar, record)
         shutil.rmtree(root / CHECKPOINT_DIR, ignore_errors=True)
     final = LeRobotDataset(repo_id, root=root)
-    write_card(final, protocol.family, extra=protocol_note(protocol))
+    card_note = protocol_note(protocol)  # the same card written here and pushed below
+    write_card(final, protocol.family, extra=card_note)
     outcomes = {}
     for ep in record["episodes"]:
         outcomes[ep["outcome"]] = outcomes.get(ep["outcome"], 0) + 1
@@ -628,7 +629,7 @@ def collect(args) -> int:
     if args.push:
         from lerobot_hdpl.datasets.hub import push_dataset
 
-        push_dataset(final, protocol.family, private=args.private or None, extra=protocol_note(protocol))
+        push_dataset(final, protocol.family, private=args.private or None, extra=card_note)
     return 0
 
 
