@@ -125,6 +125,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="record this many demonstrations of each condition (`lerobot-hdpl collect "
                              "--demos-per-condition`; default 4, the paper's: 24 TOMM / 48 AIREC episodes); a folder "
                              "recorded with another count is refused")
+    parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                        help="record a demonstrator that squeezes each box LOW..HIGH mm past its faces, drawn per "
+                             "episode (`lerobot-hdpl collect --squeeze-depth-mm`; default its own, TOMM 14-24 mm); a "
+                             "folder recorded with another range is refused")
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -195,7 +199,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
               placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0,
               squeeze_by_force: bool = False, squeeze_overpress_mm: float = 0.0,
-              demos_per_condition: int | None = None) -> list[ConditionResult]:
+              demos_per_condition: int | None = None,
+              squeeze_depth_mm: tuple[float, float] | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
@@ -212,7 +217,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a felt force
     (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that squeeze
     in the commands sent (`collect --squeeze-overpress-mm`); `demos_per_condition` with that many
-    demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`).
+    demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`);
+    `squeeze_depth_mm` (low, high) with the demonstrator squeezing each box that far past its faces
+    (`collect --squeeze-depth-mm`).
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -246,7 +253,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                 *(["--squeeze-by-force"] if squeeze_by_force else []),
                 *(["--squeeze-overpress-mm", str(squeeze_overpress_mm)] if squeeze_overpress_mm else []),
                 *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else []),
-                *(["--demos-per-condition", str(demos_per_condition)] if demos_per_condition is not None else [])],
+                *(["--demos-per-condition", str(demos_per_condition)] if demos_per_condition is not None else []),
+                *(["--squeeze-depth-mm", *map(str, squeeze_depth_mm)] if squeeze_depth_mm is not None else [])],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -343,6 +351,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "squeeze_by_force": squeeze_by_force,
                                               "squeeze_overpress_mm": squeeze_overpress_mm,
                                               "demos_per_condition": protocol.demos_per_condition,
+                                              "squeeze_depth_mm": None if squeeze_depth_mm is None else list(squeeze_depth_mm),
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -426,7 +435,8 @@ def run(args: argparse.Namespace) -> int:
                   ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
                   guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm,
                   close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force,
-                  squeeze_overpress_mm=args.squeeze_overpress_mm, demos_per_condition=args.demos_per_condition)
+                  squeeze_overpress_mm=args.squeeze_overpress_mm, demos_per_condition=args.demos_per_condition,
+                  squeeze_depth_mm=args.squeeze_depth_mm)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

@@ -498,6 +498,27 @@ def test_more_demonstrations_per_condition_are_planned_recorded_and_checked(tmp_
         assert not (tmp_path / "bad").exists()  # refused before anything was recorded
 
 
+def test_a_squeeze_depth_is_recorded_reaches_the_sim_and_is_checked(tmp_path, tomm_two, capsys):
+    # folders recorded before the flag existed squeezed with the demonstrator's own range
+    assert collect.RECORD_DEFAULTS["squeeze_depth_m"] is None
+    root = tmp_path / "light"
+    common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
+    assert collect.run(_args(*common, "--episodes", "1", "--squeeze-depth-mm", "8", "10")) == 0
+    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
+    assert record["squeeze_depth_m"] == [0.008, 0.01]
+    light = record["episodes"][0]
+    plain = json.loads((tomm_two / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"][0]
+    assert (light["seed"], light["condition"]) == (plain["seed"], plain["condition"])
+    # the same episode squeezed 8-10 mm instead of 14-24: still lifted, with a lighter grip
+    assert light["outcome"] == "success" and light["max_force_n"] < 0.8 * plain["max_force_n"]
+    assert collect.run(_args(*common, "--episodes", "2")) == 2
+    assert "squeeze_depth_m: folder has [0.008, 0.01], this command asks for None" in capsys.readouterr().err
+    for bad in (("10", "8"), ("-1", "5"), ("8", "70")):
+        assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), "--squeeze-depth-mm", *bad)) == 2
+        assert "--squeeze-depth-mm (LOW HIGH in mm): squeeze_depth_m must satisfy 0 <= low <= high" in capsys.readouterr().err
+        assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
 def test_a_placement_jitter_is_recorded_reaches_the_sim_and_is_checked(tmp_path, capsys):
     from lerobot_hdpl.envs.box_lift import DEFAULT_POSITION_JITTER_M
 

@@ -557,7 +557,8 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     reproduce.add_arguments(parser)
     for extra in ([], ["--command-noise", "0.03"], ["--ease-grip"], ["--ease-grip", "--eased-grip-depth-mm", "-5"],
                   ["--guarded-close"], ["--placement-jitter-mm", "25"],
-                  ["--guarded-close", "--close-hesitation-steps", "10"], ["--demos-per-condition", "8"]):
+                  ["--guarded-close", "--close-hesitation-steps", "10"], ["--demos-per-condition", "8"],
+                  ["--squeeze-depth-mm", "8", "24"]):
         with pytest.raises(Recorded):
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), *extra]))
     assert "collect" in commands[0] and "--command-noise" not in commands[0]  # the paper's plain demonstrations
@@ -570,10 +571,11 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert "--close-hesitation-steps" not in sum(commands[:6], [])
     assert commands[6][-3:] == ["--guarded-close", "--close-hesitation-steps", "10.0"]
     assert "--demos-per-condition" not in sum(commands[:7], []) and commands[7][-2:] == ["--demos-per-condition", "8"]
+    assert "--squeeze-depth-mm" not in sum(commands[:8], []) and commands[8][-3:] == ["--squeeze-depth-mm", "8.0", "24.0"]
     # outside --quick the episode count follows it: 6 TOMM conditions x 8, not the paper's 24
     with pytest.raises(Recorded):
         reproduce.run(parser.parse_args(["--robot", "tomm", "--out", str(tmp_path), "--demos-per-condition", "8"]))
-    assert commands[8][commands[8].index("--episodes") + 1] == "48"
+    assert commands[9][commands[9].index("--episodes") + 1] == "48"
     with pytest.raises(SystemExit, match="--demos-per-condition must be 1..40, got 0"):
         reproduce.run(parser.parse_args(["--robot", "tomm", "--out", str(tmp_path), "--demos-per-condition", "0"]))
-    assert len(commands) == 9  # refused before the recording
+    assert len(commands) == 10  # refused before the recording

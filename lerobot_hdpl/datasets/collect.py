@@ -43,6 +43,10 @@ regulator's, so the data show the back-off from a force well over the wanted one
 horizontal axis (default 5, the env's): the same 24 or 48 episodes and marks, but the hands' taught
 states spread wider around each position, as a person placing the box less carefully would make them.
 
+`--squeeze-depth-mm LOW HIGH` has the demonstrator squeeze each demonstration's box LOW..HIGH mm past
+its faces, drawn per episode, instead of its own range (TOMM 14-24 mm): the lift then follows lighter
+squeezes as well as firm ones, so a policy need not wait for a firm one before it lifts.
+
 `--demos-per-condition N` records N demonstrations of each condition instead of the paper's 4
 (TOMM 6 x N episodes, AIREC 12 x N): episode i then has condition i // N and repetition i % N.
 
@@ -79,7 +83,7 @@ CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.posi
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
                    "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False,
-                   "squeeze_overpress_m": 0.0, "demos_per_condition": 4}
+                   "squeeze_overpress_m": 0.0, "demos_per_condition": 4, "squeeze_depth_m": None}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -151,6 +155,12 @@ def metres(value_mm: float | None, default_m: float | None = None) -> float | No
     return default_m if value_mm is None else value_mm / 1000
 
 
+def squeeze_depth_m(args) -> list[float] | None:
+    """`--squeeze-depth-mm LOW HIGH` as [low, high] metres (a list: as the sidecar's JSON stores it),
+    None where it was not given."""
+    return None if args.squeeze_depth_mm is None else [metres(v) for v in args.squeeze_depth_mm]
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
@@ -194,6 +204,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placement-jitter-mm", type=float, default=None,
                         help="place each demonstration's box up to this far from its table mark, uniform on each "
                              "horizontal axis (default 5, as the evaluation places it; at most 50)")
+    parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                        help="the demonstrator squeezes each box this far past its faces, drawn per episode "
+                             "(default: its own range, TOMM 14-24 mm, AIREC 20-30 mm)")
     parser.add_argument("--demos-per-condition", type=int, default=None,
                         help="demonstrations of each condition (default 4, the paper's: 24 TOMM / 48 AIREC episodes; "
                              f"at most {MAX_DEMOS_PER_CONDITION})")
@@ -378,7 +391,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "squeeze_by_force": args.squeeze_by_force,
                 "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"]),
-                "demos_per_condition": protocol.demos_per_condition}
+                "demos_per_condition": protocol.demos_per_condition,
+                "squeeze_depth_m": squeeze_depth_m(args)}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -475,7 +489,7 @@ def collect(args) -> int:
     from lerobot_hdpl.envs import ENVS
     from lerobot_hdpl.envs.box_lift import (MAX_SQUEEZE_OVERPRESS_M, checked_close_hesitation,
                                            checked_eased_grip_depth, checked_position_jitter,
-                                           checked_squeeze_overpress)
+                                           checked_squeeze_depth, checked_squeeze_overpress)
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -528,6 +542,10 @@ def collect(args) -> int:
             checked_position_jitter(asked_jitter_m)
         except ValueError as exc:
             raise CollectError(f"--placement-jitter-mm: {exc}") from None
+    try:
+        checked_squeeze_depth(squeeze_depth_m(args))
+    except ValueError as exc:
+        raise CollectError(f"--squeeze-depth-mm (LOW HIGH in mm): {exc}") from None
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -544,7 +562,8 @@ def collect(args) -> int:
                                                   close_hesitation_steps=args.close_hesitation_steps,
                                                   squeeze_by_force=args.squeeze_by_force,
                                                   squeeze_overpress_m=asked_overpress_m,
-                                                  position_jitter_m=asked_jitter_m))
+                                                  position_jitter_m=asked_jitter_m,
+                                                  squeeze_depth_m=squeeze_depth_m(args)))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

@@ -41,6 +41,8 @@ class SimRobotConfig(RobotConfig):
             `lerobot-record` sends the teleoperator's command as it is).
         position_jitter_m: box placement noise per episode, uniform on each horizontal axis (None:
             the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
+        squeeze_depth_m: [low, high] metres the scripted demonstrator squeezes past the box faces,
+            drawn per episode (None: its own range; `lerobot-hdpl collect --squeeze-depth-mm`).
     """
 
     task: str = "taught"
@@ -56,6 +58,7 @@ class SimRobotConfig(RobotConfig):
     squeeze_by_force: bool = False
     squeeze_overpress_m: float = 0.0
     position_jitter_m: float | None = None
+    squeeze_depth_m: list[float] | None = None
 
 
 @dataclass

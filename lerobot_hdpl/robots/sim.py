@@ -85,7 +85,8 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
                        close_hesitation_steps=self.config.close_hesitation_steps,
                        squeeze_by_force=self.config.squeeze_by_force,
                        squeeze_overpress_m=self.config.squeeze_overpress_m,
-                       position_jitter_m=self.config.position_jitter_m, disable_env_checker=True)
+                       position_jitter_m=self.config.position_jitter_m,
+                       squeeze_depth_m=self.config.squeeze_depth_m, disable_env_checker=True)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
             env.close()
