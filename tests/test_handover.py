@@ -204,6 +204,9 @@ def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_re
     _collect_record(tmp_path / "by_force", ease_grip=True, guarded_close=True, squeeze_by_force=True)
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "f", str(tmp_path / "by_force"))) == {
         "ease_grip": True, "guarded_close": True, "eased_grip_depth_m": 0.003, "squeeze_by_force": True}
+    _collect_record(tmp_path / "light", ease_grip=True, guarded_close=True, squeeze_depth_m=[0.008, 0.024])
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "g", str(tmp_path / "light"))) == {
+        "ease_grip": True, "guarded_close": True, "eased_grip_depth_m": 0.003, "squeeze_depth_m": (0.008, 0.024)}
 
 
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):

@@ -180,7 +180,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "default: as the policy's training demonstrations were recorded")
     parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, metavar=("LOW", "HIGH"),
                         help="the demonstrator's squeeze depth past the box faces, drawn per episode from LOW..HIGH mm "
-                             "(default: its own, TOMM 14-24, AIREC 20-30): how firm a grasp a policy needs to lift")
+                             "(default: as the policy's training demonstrations were recorded, `collect --squeeze-depth-mm`, "
+                             "else its own, TOMM 14-24, AIREC 20-30): how firm a grasp a policy needs to lift")
     parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
 
 
@@ -200,10 +201,12 @@ def run(args: argparse.Namespace) -> int:
     ease_grip, why = demonstrator_ease_grip(args.ease_grip, args.policy)
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
           f" ({why})", flush=True)
-    squeeze_depth_m = None if args.squeeze_depth_mm is None else tuple(v / 1000 for v in args.squeeze_depth_mm)
     # Otherwise the demonstrator records as the policy's training demonstrations were: how deep it
-    # eases, whether it closes by touch and how it hesitates (`training_data.demonstrator_settings`).
+    # eases and squeezes, whether it closes by touch and how it hesitates (`training_data.demonstrator_settings`).
     demonstrator = {**demonstrator_settings(args.policy), "ease_grip": ease_grip}
+    if args.squeeze_depth_mm is not None:
+        demonstrator["squeeze_depth_m"] = tuple(v / 1000 for v in args.squeeze_depth_mm)
+    squeeze_depth_m = demonstrator.get("squeeze_depth_m")
     if not ease_grip:
         demonstrator.pop("eased_grip_depth_m", None)
     if demonstrator.get("guarded_close"):
@@ -212,7 +215,7 @@ def run(args: argparse.Namespace) -> int:
         by_force = ", squeezing to a felt force" if demonstrator.get("squeeze_by_force") else ""
         print(f"[handover] demonstrator: closes by touch from a fixed pre-grasp pose{hesitating}{by_force} "
               "(as the policy's training demonstrations, collect --guarded-close)", flush=True)
-    env = gym.make(GYM_IDS[args.robot], task=task, squeeze_depth_m=squeeze_depth_m, **demonstrator)
+    env = gym.make(GYM_IDS[args.robot], task=task, **demonstrator)
     # The depth the env eases to: the recorded one, or its default where the data were not eased.
     eased_grip_depth_m = env.unwrapped.eased_grip_depth_m if ease_grip else None
     episodes = []

@@ -3,7 +3,7 @@
 lerobot-train saves a train_config.json beside the weights that names the dataset; `collect`
 records its settings beside the dataset (`datasets.collect.recorded_setting`). `handover` and
 `figures` run their demonstrator as those demonstrations were recorded (a firm or an eased grip,
-how deep it eases, whether it closes by touch and how it hesitates), so that the episodes they set
+how deep it eases and squeezes, whether it closes by touch and how it hesitates), so that the episodes they set
 beside the policy's are the kind it learned from.
 """
 
@@ -46,7 +46,7 @@ def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
 def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     """The box-lift env arguments that make its demonstrator record as the policy's training
     demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`, `close_hesitation_steps`,
-    `squeeze_by_force`);
+    `squeeze_by_force`, `squeeze_depth_m`);
     {} where unknown: the plain demonstrator."""
     root = training_dataset(checkpoint)
     if root is None:
@@ -60,6 +60,8 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
         settings["close_hesitation_steps"] = hesitation
     if settings["guarded_close"] and record["squeeze_by_force"]:
         settings["squeeze_by_force"] = True
+    if record.get("squeeze_depth_m") is not None:
+        settings["squeeze_depth_m"] = tuple(record["squeeze_depth_m"])
     return settings
 
 
