@@ -428,6 +428,13 @@ def run(args: argparse.Namespace) -> int:
         protocol_for(args.robot, args.demos_per_condition)  # refused before anything is recorded
     except ValueError as error:
         raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
+    if args.squeeze_depth_mm is not None:
+        from lerobot_hdpl.envs.box_lift import checked_squeeze_depth
+
+        try:
+            checked_squeeze_depth([v / 1000 for v in args.squeeze_depth_mm])
+        except ValueError as error:
+            raise SystemExit(f"lerobot-hdpl reproduce: --squeeze-depth-mm (LOW HIGH in mm): {error}") from None
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,

@@ -578,4 +578,6 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert commands[9][commands[9].index("--episodes") + 1] == "48"
     with pytest.raises(SystemExit, match="--demos-per-condition must be 1..40, got 0"):
         reproduce.run(parser.parse_args(["--robot", "tomm", "--out", str(tmp_path), "--demos-per-condition", "0"]))
+    with pytest.raises(SystemExit, match=r"--squeeze-depth-mm \(LOW HIGH in mm\): squeeze_depth_m must satisfy"):
+        reproduce.run(parser.parse_args(["--robot", "tomm", "--out", str(tmp_path), "--squeeze-depth-mm", "24", "8"]))
     assert len(commands) == 10  # refused before the recording
