@@ -28,7 +28,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from lerobot_hdpl.datasets.collect import PROTOCOLS, protocol_for
+from lerobot_hdpl.datasets.collect import PROTOCOLS, protocol_for, squeeze_depth_m
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
@@ -351,7 +351,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                               "squeeze_by_force": squeeze_by_force,
                                               "squeeze_overpress_mm": squeeze_overpress_mm,
                                               "demos_per_condition": protocol.demos_per_condition,
-                                              "squeeze_depth_mm": None if squeeze_depth_mm is None else list(squeeze_depth_mm),
+                                              "squeeze_depth_mm": squeeze_depth_mm,
                                               "policies": run_policies, "timings_s": previous | timings,
                                               "train_timed_from_step": timed_from_step}, indent=2))
     print(markdown_table(results))
@@ -428,13 +428,10 @@ def run(args: argparse.Namespace) -> int:
         protocol_for(args.robot, args.demos_per_condition)  # refused before anything is recorded
     except ValueError as error:
         raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
-    if args.squeeze_depth_mm is not None:
-        from lerobot_hdpl.envs.box_lift import checked_squeeze_depth
-
-        try:
-            checked_squeeze_depth([v / 1000 for v in args.squeeze_depth_mm])
-        except ValueError as error:
-            raise SystemExit(f"lerobot-hdpl reproduce: --squeeze-depth-mm (LOW HIGH in mm): {error}") from None
+    try:
+        squeeze_depth_m(args.squeeze_depth_mm)  # likewise
+    except ValueError as error:
+        raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,

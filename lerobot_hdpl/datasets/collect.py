@@ -155,10 +155,18 @@ def metres(value_mm: float | None, default_m: float | None = None) -> float | No
     return default_m if value_mm is None else value_mm / 1000
 
 
-def squeeze_depth_m(args) -> list[float] | None:
-    """`--squeeze-depth-mm LOW HIGH` as [low, high] metres (a list: as the sidecar's JSON stores it),
-    None where it was not given."""
-    return None if args.squeeze_depth_mm is None else [metres(v) for v in args.squeeze_depth_mm]
+def squeeze_depth_m(values_mm) -> list[float] | None:
+    """`--squeeze-depth-mm LOW HIGH` (collect, reproduce, handover) as [low, high] metres (a list: as
+    the sidecar's JSON stores it), None where it was not given; a ValueError naming the flag for a
+    range the env refuses (`envs.box_lift.checked_squeeze_depth`)."""
+    if values_mm is None:
+        return None
+    from lerobot_hdpl.envs.box_lift import checked_squeeze_depth
+
+    try:
+        return list(checked_squeeze_depth([metres(v) for v in values_mm]))
+    except ValueError as exc:
+        raise ValueError(f"--squeeze-depth-mm (LOW HIGH in mm): {exc}") from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -392,7 +400,7 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"]),
                 "demos_per_condition": protocol.demos_per_condition,
-                "squeeze_depth_m": squeeze_depth_m(args)}
+                "squeeze_depth_m": squeeze_depth_m(args.squeeze_depth_mm)}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
@@ -489,7 +497,7 @@ def collect(args) -> int:
     from lerobot_hdpl.envs import ENVS
     from lerobot_hdpl.envs.box_lift import (MAX_SQUEEZE_OVERPRESS_M, checked_close_hesitation,
                                            checked_eased_grip_depth, checked_position_jitter,
-                                           checked_squeeze_depth, checked_squeeze_overpress)
+                                           checked_squeeze_overpress)
     from lerobot_hdpl.envs.expert import check_command_noise_std
     from lerobot_hdpl.robots import AirecSimConfig, TommSimConfig
     from lerobot_hdpl.teleoperators import BimanualScriptedConfig
@@ -543,9 +551,9 @@ def collect(args) -> int:
         except ValueError as exc:
             raise CollectError(f"--placement-jitter-mm: {exc}") from None
     try:
-        checked_squeeze_depth(squeeze_depth_m(args))
+        asked_squeeze_depth_m = squeeze_depth_m(args.squeeze_depth_mm)
     except ValueError as exc:
-        raise CollectError(f"--squeeze-depth-mm (LOW HIGH in mm): {exc}") from None
+        raise CollectError(str(exc)) from None
     if args.checkpoint_every < 1:
         raise CollectError(f"--checkpoint-every must be at least 1, got {args.checkpoint_every}")
     if not 1 <= n_episodes <= protocol.n_episodes:
@@ -563,7 +571,7 @@ def collect(args) -> int:
                                                   squeeze_by_force=args.squeeze_by_force,
                                                   squeeze_overpress_m=asked_overpress_m,
                                                   position_jitter_m=asked_jitter_m,
-                                                  squeeze_depth_m=squeeze_depth_m(args)))
+                                                  squeeze_depth_m=asked_squeeze_depth_m))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

@@ -38,6 +38,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from lerobot_hdpl.datasets.collect import squeeze_depth_m
 from lerobot_hdpl.envs.expert import PLAN_PHASES
 from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
@@ -205,8 +206,7 @@ def run(args: argparse.Namespace) -> int:
     # eases and squeezes, whether it closes by touch and how it hesitates (`training_data.demonstrator_settings`).
     demonstrator = {**demonstrator_settings(args.policy), "ease_grip": ease_grip}
     if args.squeeze_depth_mm is not None:
-        demonstrator["squeeze_depth_m"] = tuple(v / 1000 for v in args.squeeze_depth_mm)
-    squeeze_depth_m = demonstrator.get("squeeze_depth_m")
+        demonstrator["squeeze_depth_m"] = squeeze_depth_m(args.squeeze_depth_mm)
     if not ease_grip:
         demonstrator.pop("eased_grip_depth_m", None)
     if demonstrator.get("guarded_close"):
@@ -232,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
         {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
-         "squeeze_depth_m": squeeze_depth_m, "eased_grip_depth_m": eased_grip_depth_m,
+         "squeeze_depth_m": demonstrator.get("squeeze_depth_m"), "eased_grip_depth_m": eased_grip_depth_m,
          "guarded_close": bool(demonstrator.get("guarded_close")),
          "close_hesitation_steps": float(demonstrator.get("close_hesitation_steps", 0.0)),
          "squeeze_by_force": bool(demonstrator.get("squeeze_by_force")),
