@@ -102,8 +102,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(`lerobot-hdpl collect --eased-grip-depth-mm`; default 3; negative: clear of the faces); "
                              "a folder recorded with another depth is refused")
     parser.add_argument("--guarded-close", action="store_true",
-                        help="TOMM: record a demonstrator that reaches a pre-grasp pose fixed on the table and closes "
-                             "each hand until its palm meets the box (`lerobot-hdpl collect --guarded-close`); a folder "
+                        help="record a demonstrator that reaches a pre-grasp pose fixed on the table and closes "
+                             "each hand until it touches the box (`lerobot-hdpl collect --guarded-close`); a folder "
                              "recorded without it is refused")
     parser.add_argument("--close-hesitation-steps", type=float, default=0.0,
                         help="with --guarded-close: record a demonstrator whose hands pause up to this many control "

@@ -362,6 +362,58 @@ def test_expert_succeeds_once_per_task(task):
     e.close()
 
 
+def test_the_guarded_close_reaches_one_pose_for_every_box_and_waits_at_the_touch():
+    """With `guarded_close` the commands up to the close are the same whatever box stands where;
+    off centre the nearer face's hand touches first and waits there, felt by its taxels, and the box
+    moves under 1.5 cm before the lift (the timed demonstrator's hands touch within a step of each
+    other); every object is then lifted and put back."""
+    e = AirecBoxLiftEnv(task="taught")
+    table_top_z = e.table_top_z
+    plans = []
+    for task, position in (("cardboard", 0), ("untrained", 2)):
+        condition = CONDITIONS[task][position]
+        start = np.array([*condition.position, table_top_z + condition.height_m / 2])
+        plans.append(AirecExpert(e.robot, condition, start, np.random.default_rng(7), guarded_close=True,
+                                 table_top_z=table_top_z))
+    closes = min(trajectory.steps[4] for plan in plans for trajectory in plan.trajectories)
+    assert closes > 20
+    for step in range(int(closes)):
+        np.testing.assert_array_equal(plans[0].action(step), plans[1].action(step))
+    assert not np.array_equal(plans[0].action(int(closes) + 8), plans[1].action(int(closes) + 8))
+    e.close()
+
+    for task in TASKS:
+        e = AirecBoxLiftEnv(task=task, guarded_close=True)
+        e.reset(seed=0)  # right of centre
+        touches, waiting, moved = [None, None], [], 0.0
+        for step in range(151):
+            _, _, term, trunc, info = e.step(e.expert_action())
+            forces = e.robot.hand_forces(e.data)
+            touches = [t if t is not None or f < 0.2 else step for t, f in zip(touches, forces)]
+            if (touches[0] is None) != (touches[1] is None):
+                waiting.append(forces.max())
+            if step < e.expert.phase_steps["lift"]:
+                moved = max(moved, float(np.linalg.norm(e.box_pos[:2] - e.box_start_pos[:2])))
+            if term or trunc:
+                break
+        assert info["outcome"] == "success", (task, info["end_reason"])
+        assert touches[0] - touches[1] >= 5, (task, touches)  # the right hand, nearer its face, first
+        assert np.median(waiting) > 0.3, task  # felt while it waits
+        assert moved < 0.015, (task, moved)
+        e.close()
+
+    timed = AirecBoxLiftEnv(task="cardboard")
+    timed.reset(seed=0)
+    touches = [None, None]
+    for step in range(80):
+        timed.step(timed.expert_action())
+        touches = [t if t is not None or f < 0.2 else step for t, f in zip(touches, timed.robot.hand_forces(timed.data))]
+    assert None not in touches and abs(touches[0] - touches[1]) <= 2, touches
+    timed.close()
+    with pytest.raises(ValueError, match="TOMM's only"):
+        AirecBoxLiftEnv(task="cardboard", guarded_close=True, squeeze_by_force=True)
+
+
 # ------------------------------------------------------------------------------ seeds, clamping
 def test_seed_reproduces_episode_bit_for_bit():
     runs = []

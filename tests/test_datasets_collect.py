@@ -353,8 +353,9 @@ def test_guarded_close_is_recorded_and_a_resume_without_it_is_refused(tmp_path, 
     assert record["guarded_close"] is True and record["episodes"][0]["outcome"] == "success"
     assert collect.run(_args(*common, "--episodes", "2")) == 2
     assert "guarded_close: folder has True, this command asks for False" in capsys.readouterr().err
-    assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "a"), "--guarded-close")) == 2
-    assert "--guarded-close: only TOMM" in capsys.readouterr().err
+    assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "a"), "--guarded-close",
+                             "--squeeze-by-force")) == 2
+    assert "--squeeze-by-force: only TOMM's guarded close hesitates" in capsys.readouterr().err
     assert not (tmp_path / "a").exists()
 
 

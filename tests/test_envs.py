@@ -622,9 +622,12 @@ def test_a_bad_close_hesitation_is_refused_by_name(hesitation, guarded, match):
         TommBoxLiftEnv(task="box_22cm", guarded_close=guarded, close_hesitation_steps=hesitation, render_mode=None)
 
 
-def test_guarded_close_is_refused_where_the_demonstrator_has_none():
-    with pytest.raises(ValueError, match="guarded_close.*airec"):
-        ENVS["airec"](task="cardboard", guarded_close=True, render_mode=None)
+def test_the_guarded_close_refinements_are_refused_where_the_demonstrator_has_none():
+    """AIREC closes by touch too, but its hesitations and squeeze by force would need TOMM's palm sensors."""
+    ENVS["airec"](task="cardboard", guarded_close=True, render_mode=None).close()
+    for refinement in ({"close_hesitation_steps": 4.0}, {"squeeze_by_force": True}):
+        with pytest.raises(ValueError, match="close_hesitation_steps, squeeze_by_force.*the airec demonstrator"):
+            ENVS["airec"](task="cardboard", guarded_close=True, render_mode=None, **refinement)
 
 
 def test_a_linear_keyframe_segment_keeps_a_steady_speed_and_a_bad_one_is_refused():

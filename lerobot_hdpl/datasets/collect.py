@@ -24,9 +24,10 @@ command plus a slowly wandering offset (`envs.expert.CommandNoise`), and the fra
 clean command, so the data shows states off the plain demonstrations with the command that leads
 back. A demonstration the noise makes fail is retried like any other.
 
-`--guarded-close` (TOMM) records a demonstrator that reaches a pre-grasp pose fixed on the table,
-whatever box stands where, and closes each hand at a steady speed until its palm meets the face
-(`BoxLiftEnv.guarded_close`): the close ends at the touch the palm senses, not at a time.
+`--guarded-close` records a demonstrator that reaches a pre-grasp pose fixed on the table,
+whatever box stands where, and closes each hand at a steady speed until it touches the face
+(`BoxLiftEnv.guarded_close`; TOMM's palm, AIREC's fingertip pads): the close ends at the touch
+the hand senses, not at a time, and the first hand there waits, touching, for the other.
 
 `--close-hesitation-steps H` (with `--guarded-close`) has each hand wait up to H control steps
 before its close and stop up to H steps part-way through it, each pause drawn on its own, as a
@@ -194,9 +195,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --ease-grip: how far inside the box faces the hands relax to before letting go "
                              "(default 3, about 1.5 N on TOMM; negative: clear of the faces, no touch)")
     parser.add_argument("--guarded-close", action="store_true",
-                        help="TOMM: the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
-                             "its position, and closes each hand until its palm meets the face, so that the close ends "
-                             "at a touch the palm senses (default: it reaches the box's faces from their true pose)")
+                        help="the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
+                             "its position, and closes each hand until it touches the face, so that the close ends "
+                             "at a touch the hand senses (default: it reaches the box's faces from their true pose)")
     parser.add_argument("--close-hesitation-steps", type=float, default=0.0,
                         help="with --guarded-close: each hand waits up to this many control steps before its close "
                              "and stops up to as long part-way through it, each pause drawn on its own (default 0: "
@@ -527,8 +528,15 @@ def collect(args) -> int:
             raise CollectError(f"--eased-grip-depth-mm: {exc}") from None
     # asked of the robot, as the env asks, but before the sim starts: nothing is created (the
     # placement jitter below likewise)
-    if args.guarded_close and not ENVS[args.robot].robot_cls.supports_guarded_close:
-        raise CollectError(f"--guarded-close: only TOMM's demonstrator closes by touch, not {args.robot}'s")
+    robot_cls = ENVS[args.robot].robot_cls
+    if args.guarded_close and not robot_cls.supports_guarded_close:
+        raise CollectError(f"--guarded-close: {args.robot}'s demonstrator has no guarded close")
+    refinements = [flag for flag, asked in (("--close-hesitation-steps", args.close_hesitation_steps),
+                                            ("--squeeze-by-force", args.squeeze_by_force),
+                                            ("--squeeze-overpress-mm", args.squeeze_overpress_mm)) if asked]
+    if refinements and not robot_cls.supports_close_refinements:
+        raise CollectError(f"{', '.join(refinements)}: only TOMM's guarded close hesitates and squeezes by force "
+                           f"(its palm force sensor), not {args.robot}'s")
     if args.close_hesitation_steps and not args.guarded_close:
         raise CollectError("--close-hesitation-steps pauses the guarded close: it needs --guarded-close")
     if args.squeeze_by_force and not args.guarded_close:

@@ -24,7 +24,9 @@ slippery).
 Expert: Cartesian palm keyframes (reach above-outside each side, descend, squeeze, lift, hold, put
 back, release, retract) timed by minimum-jerk profiles, turned into joint targets by the shared
 damped-least-squares IK (envs/ik.py) with a fixed hand orientation (palm towards the box, fingers
-forward and slightly down, a little toe-in so the fingertip pads touch first).
+forward and slightly down, a little toe-in so the fingertip pads touch first). With the env's
+`guarded_close` the pads instead go to a pre-grasp pose fixed on the table and close at a steady
+speed until they touch the face, the first hand there waiting for the other (`_plan_guarded_close`).
 """
 
 from __future__ import annotations
@@ -255,10 +257,42 @@ class AirecExpert(Expert):
     IK_ITERATIONS_FIRST = 30
     IK_ITERATIONS = 6
 
+    GUARDED_PRE_GRASP_HALF_GAP_M = (0.25, 0.27)
+    """With `guarded_close`: each hand's pads wait this far from the table's midline before they
+    close, clear of the outer face of every object at every position (cardboard 5 cm off centre: 23.1 cm)."""
+    GUARDED_PRE_GRASP_X_M = (0.53, 0.56)
+    """With `guarded_close`: the pads' fore-aft position, on the side faces of every object at every
+    position (the nearest face edges: 0.40 and 0.64 m)."""
+    GUARDED_GRASP_HEIGHT_M = (0.075, 0.095)
+    """With `guarded_close`: the pads' height above the table top, on the faces of every object (the
+    lowest, white, is 15 cm tall)."""
+    GUARDED_REACH_S = (1.8, 2.4)
+    GUARDED_CLOSE_SPEED_M = (0.008, 0.011)
+    """With `guarded_close`: each hand's closing speed per control step, one draw per episode."""
+    GUARDED_TOUCH_DEPTH_M = 0.002
+    """With `guarded_close`: the close ends with the pads this far past the face, a light touch the
+    taxels feel (at the face itself they read nothing, and AIREC has no proximity sensor)."""
+
     def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
                  ease_grip: bool = False, squeeze_depth_m: tuple[float, float] | None = None,
-                 eased_grip_depth_m: float = EASED_GRIP_DEPTH_M):
+                 eased_grip_depth_m: float = EASED_GRIP_DEPTH_M, guarded_close: bool = False,
+                 table_top_z: float | None = None):
         self.robot = robot
+        if guarded_close:
+            if table_top_z is None:
+                raise ValueError("guarded close: the pre-grasp height is set from the table top; pass table_top_z")
+            self._plan_guarded_close(condition, box_start_pos, rng, ease_grip, squeeze_depth_m, eased_grip_depth_m,
+                                     table_top_z)
+        else:
+            self._plan(condition, box_start_pos, rng, ease_grip, squeeze_depth_m, eased_grip_depth_m)
+        self._q = [HOME_Q.copy(), HOME_Q.copy()]
+        self._actions: list[np.ndarray] = []
+
+    def _plan(self, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator, ease_grip: bool,
+              squeeze_depth_m: tuple[float, float] | None, eased_grip_depth_m: float) -> None:
+        """Keyframes timed by the clock: both hands reach a standoff outside their faces, then close
+        in together and squeeze at one shared step."""
+        robot = self.robot
 
         def u(bounds):
             return float(rng.uniform(*bounds))
@@ -328,8 +362,108 @@ class AirecExpert(Expert):
                 )
             )
         self.phase_steps = plan_phase_steps(self.trajectories[0])  # shared by both arms from contact on
-        self._q = [HOME_Q.copy(), HOME_Q.copy()]
-        self._actions: list[np.ndarray] = []
+
+    def _plan_guarded_close(self, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
+                            ease_grip: bool, squeeze_depth_m: tuple[float, float] | None, eased_grip_depth_m: float,
+                            table_top_z: float) -> None:
+        """A reach that does not depend on the box, then a guarded close (`BoxLiftEnv.guarded_close`).
+
+        Each hand's pads go to a pre-grasp pose fixed on the table (`GUARDED_*`), then close along
+        the squeeze axis at a steady speed and stop on a light touch of the face
+        (`GUARDED_TOUCH_DEPTH_M`), as a teleoperator closing by feel would (the stop is planned
+        from the box's true pose). The first hand there waits, touching, for the other, so neither
+        shoves the box across the table; then both squeeze, lift, hold, put back and let go as in
+        `_plan`. Only the grasp's side-to-side stop depends on where the box stands and how wide it
+        is, and the close ends at the touch, not at a time, so a policy can learn it from the taxels.
+        """
+        robot = self.robot
+
+        def u(bounds):
+            return float(rng.uniform(*bounds))
+
+        axis, half = squeeze_axis(condition)
+        forward = np.array([axis[1], -axis[0], 0.0])
+        centre = np.asarray(box_start_pos, dtype=np.float64)
+        pitch, toe_in = u(self.PITCH_RAD), u(self.TOE_IN_RAD)
+        fingers = np.cos(pitch) * forward + np.array([0.0, 0.0, -np.sin(pitch)])
+        pad_line = np.array([u(self.GUARDED_PRE_GRASP_X_M), 0.0, table_top_z + u(self.GUARDED_GRASP_HEIGHT_M)])
+        squeeze = u(squeeze_depth_m or self.SQUEEZE_DEPTH_M)
+        speed = u(self.GUARDED_CLOSE_SPEED_M)
+        lift = u(self.LIFT_M)
+        self.squeeze_depth_m, self.lift_height_m = squeeze, lift
+        t_start = u(self.START_DELAY_S)
+
+        def palm_site(pad_surface: np.ndarray, outward: np.ndarray) -> np.ndarray:
+            return pad_surface - fingers * PAD_REACH_M + outward * PAD_SURFACE_FROM_PALM_SITE_M
+
+        home_positions, home_rotations = robot.home_palm_poses()
+        plans = []  # per side: its own reach and close, in control steps
+        for k, side in enumerate(SIDES):
+            outward = axis if side == "left" else -axis
+            pre_pad = pad_line + outward * u(self.GUARDED_PRE_GRASP_HALF_GAP_M)
+            # along the squeeze axis: the face of the box, and how far the pads travel to touch it
+            face = pad_line + outward * (float(np.dot(centre - pad_line, outward)) + half)
+            gap = float(np.dot(pre_pad - face, outward)) + self.GUARDED_TOUCH_DEPTH_M
+            if gap <= self.GUARDED_TOUCH_DEPTH_M:
+                raise ValueError(f"guarded close: the {side} pre-grasp pose is inside the box ({gap:+.3f} m)")
+            t_go = (t_start + u(self.ARM_LAG_S)) / CONTROL_PERIOD_S
+            via = u(self.VIA_HEIGHT_M)
+            t_pre = t_go + u(self.GUARDED_REACH_S) / CONTROL_PERIOD_S
+            t_close = t_pre + u((0.1, 0.3)) / CONTROL_PERIOD_S
+            t_touch = t_close + gap / speed
+            pre = palm_site(pre_pad, outward)
+            mid = 0.5 * (home_positions[k] + pre) + np.array([0.0, 0.0, 0.5 * via])
+            plans.append((side, outward, face, pre_pad, pre, mid, t_go, t_pre, t_close, t_touch))
+        s = 1.0 / CONTROL_PERIOD_S
+        t_contact = max(p[-1] for p in plans) + u((0.2, 0.4)) * s  # both hands touching, still
+        t_pressed = t_contact + u((0.3, 0.5)) * s
+        t_squeezed = t_pressed + u(self.SETTLE_S) * s
+        t_lifted = t_squeezed + u(self.LIFT_S) * s
+        t_hold = t_lifted + u(self.HOLD_S) * s
+        t_put = t_hold + u(self.PUT_S) * s
+        t_rest = t_put + u(self.SETTLE_S) * s
+        t_open = t_rest + u(self.RELEASE_S) * s
+        t_home = min(t_open + u(self.RETRACT_S) * s, EPISODE_STEPS - 2)
+        if t_open > EPISODE_STEPS - 4:
+            raise ValueError(f"guarded close: the plan lets go at step {t_open:.0f} of {EPISODE_STEPS}")
+
+        self.trajectories, self.orientations = [], []
+        for k, (side, outward, face, pre_pad, pre, mid, t_go, t_pre, t_close, t_touch) in enumerate(plans):
+
+            def at(outside_m: float, dz: float, face=face, outward=outward) -> np.ndarray:
+                """Palm-site target with the pads `outside_m` outside the face (negative: pressed in)."""
+                return palm_site(face + outward * outside_m + np.array([0.0, 0.0, dz]), outward)
+
+            touch = at(-self.GUARDED_TOUCH_DEPTH_M, 0.0)
+            keyframes = [
+                (0.0, home_positions[k]),
+                (t_go, home_positions[k]),
+                (0.5 * (t_go + t_pre), mid),
+                (t_pre, pre),
+                (t_close, pre),
+                (t_touch, touch),  # the close, at a steady speed
+                (t_contact, touch),
+                (t_pressed, at(-squeeze, 0.0)),
+                (t_squeezed, at(-squeeze, 0.0)),
+                (t_lifted, at(-squeeze, lift)),
+                (t_hold, at(-squeeze, lift)),
+                (t_put, at(-squeeze, self.PUT_DOWN_ABOVE_M)),
+                # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
+                (t_rest, at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
+                (t_open, palm_site(pre_pad + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M + 0.01]), outward)),
+                (t_home, home_positions[k]),
+            ]
+            steps = [t for t, _ in keyframes]
+            self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes], linear_segments=(4,)))
+            grasp = hand_rotation(side, axis, pitch, toe_in)
+            self.orientations.append(
+                OrientationKeyframes(
+                    [0.0, t_go, t_pre, t_open, t_home],
+                    [home_rotations[k], home_rotations[k], grasp, grasp, home_rotations[k]],
+                )
+            )
+        self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
+                            "release": t_rest, "retract": t_open}
 
     def _solve_next(self) -> None:
         # The command for step k is the pose to reach one period later, at step k + 1.
@@ -365,6 +499,7 @@ class AirecRobot(SimRobot):
     task_description: ClassVar[str] = "Grasp the box with both hands, lift it, and put it back where it was."
     conditions: ClassVar[dict[str, tuple[BoxCondition, ...]]] = CONDITIONS
     default_task: ClassVar[str] = "taught"
+    supports_guarded_close = True
 
     def __init__(self, model: mujoco.MjModel):
         super().__init__(model)
@@ -430,7 +565,8 @@ class AirecRobot(SimRobot):
 
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip,
-                           squeeze_depth_m=env.squeeze_depth_m, eased_grip_depth_m=env.eased_grip_depth_m)
+                           squeeze_depth_m=env.squeeze_depth_m, eased_grip_depth_m=env.eased_grip_depth_m,
+                           guarded_close=env.guarded_close, table_top_z=env.table_top_z)
 
 
 class AirecBoxLiftEnv(BoxLiftEnv):

@@ -190,10 +190,13 @@ class BoxLiftEnv(gym.Env):
         self.squeeze_depth_m = checked_squeeze_depth(squeeze_depth_m)
         # With ease_grip: how far inside the faces the hands relax to (None: `EASED_GRIP_DEPTH_M`).
         self.eased_grip_depth_m = checked_eased_grip_depth(eased_grip_depth_m, self.ease_grip)
-        # The demonstrator reaches a pre-grasp pose fixed on the table and closes each hand until its
-        # palm meets the box (TOMM only): the close ends at the touch a policy senses, not at a time.
+        # The demonstrator reaches a pre-grasp pose fixed on the table and closes each hand until it
+        # touches the box: the close ends at the touch a policy senses, not at a time.
         if guarded_close and not robot_cls.supports_guarded_close:
-            raise ValueError(f"guarded_close: the {robot_cls.name} demonstrator has no guarded close (TOMM only)")
+            raise ValueError(f"guarded_close: the {robot_cls.name} demonstrator has no guarded close")
+        if (close_hesitation_steps or squeeze_by_force or squeeze_overpress_m) and not robot_cls.supports_close_refinements:
+            raise ValueError(f"close_hesitation_steps, squeeze_by_force and squeeze_overpress_m: the {robot_cls.name} "
+                             "demonstrator's guarded close has none of them (TOMM's only)")
         self.guarded_close = bool(guarded_close)
         # With guarded_close: each hand pauses up to this many steps before its close and again
         # part-way through it, each pause drawn on its own, as a teleoperator hesitates. Closing

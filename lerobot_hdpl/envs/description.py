@@ -149,6 +149,9 @@ class SimRobot(abc.ABC):
     default_task: ClassVar[str] = "taught"
     supports_guarded_close: ClassVar[bool] = False
     """Whether its demonstrator can close by touch (`BoxLiftEnv.guarded_close`)."""
+    supports_close_refinements: ClassVar[bool] = False
+    """Whether its guarded close can also hesitate (`close_hesitation_steps`) and squeeze to a felt
+    force (`squeeze_by_force`, `squeeze_overpress_m`), which read a palm force sensor (TOMM's)."""
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model

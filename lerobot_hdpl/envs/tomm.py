@@ -124,6 +124,7 @@ class TommRobot(SimRobot):
     task_description = "Lift the cardboard box with both hands, hold it, and put it back where it was."
     conditions = TOMM_CONDITIONS
     supports_guarded_close = True
+    supports_close_refinements = True
 
     def __init__(self, model: mujoco.MjModel):
         super().__init__(model)

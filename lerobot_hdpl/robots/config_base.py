@@ -30,7 +30,7 @@ class SimRobotConfig(RobotConfig):
         eased_grip_depth_m: with `ease_grip`, how far inside the box faces the hands relax to
             (negative: clear of them; None: `envs.expert.EASED_GRIP_DEPTH_M`, 3 mm).
         guarded_close: the scripted demonstrator reaches a pre-grasp pose fixed on the table and
-            closes each hand until its palm meets the box (TOMM; `lerobot-hdpl collect --guarded-close`).
+            closes each hand until it touches the box (TOMM and AIREC; `lerobot-hdpl collect --guarded-close`).
         close_hesitation_steps: with `guarded_close`, each hand's pauses before and within its close
             last up to this many control steps (0: none; `lerobot-hdpl collect --close-hesitation-steps`).
         squeeze_by_force: with `guarded_close`, each hand squeezes to a felt palm force, not to a
