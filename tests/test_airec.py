@@ -538,3 +538,21 @@ def test_lerobot_env_type_and_eval_rollout_read_success():
     assert out["action"].shape == (1, 151, 12)
     assert out["done"][:, -1].all() and out["success"][:, -1].all()
     vec.close()
+
+
+def test_face_gaps_follow_the_squeeze_axis_of_the_turned_untaught_box():
+    """The untaught box stands turned 90 degrees: its faces the hands squeeze are across its depth,
+    along world y, so the figures' face gaps must close to about zero there, as on a taught box."""
+    closest = {}
+    for task in ("untrained", "cardboard"):
+        e = AirecBoxLiftEnv(task=task)
+        e.reset(seed=1)
+        gaps = [e.face_gaps_m]
+        for _ in range(60):
+            e.step(e.expert_action())
+            gaps.append(e.face_gaps_m)
+        closest[task] = np.min(gaps, axis=0)
+        assert gaps[0].min() > 0.05, (task, gaps[0])  # the hands start well outside their faces
+        e.close()
+    for task, gap in closest.items():
+        assert np.all(np.abs(gap) < 0.02), (task, gap)

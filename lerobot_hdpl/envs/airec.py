@@ -37,7 +37,7 @@ import mujoco
 import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
-from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
+from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot, squeeze_axis_of
 from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M, KeyframeTrajectory, minimum_jerk, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
@@ -156,17 +156,10 @@ CONDITIONS["taught"] = tuple(c for name in TAUGHT_OBJECTS for c in CONDITIONS[na
 
 def squeeze_axis(condition: BoxCondition) -> tuple[np.ndarray, float]:
     """The horizontal unit vector from the box centre to the face the left hand squeezes, and the
-    box's half extent along it: the box-local axis closest to world +y (any yaw)."""
+    box's half extent along it, for the box standing at the condition's yaw (`squeeze_axis_of`)."""
     yaw = np.radians(condition.yaw_deg)
-    local_x = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-    local_y = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
-    if abs(local_y[1]) >= abs(local_x[1]):
-        axis, half = local_y, condition.width_m / 2
-    else:
-        axis, half = local_x, condition.depth_m / 2
-    if axis[1] < 0:
-        axis = -axis
-    return axis, half
+    c, s = np.cos(yaw), np.sin(yaw)
+    return squeeze_axis_of(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), condition)
 
 
 def hand_rotation(side: str, squeeze_dir: np.ndarray, pitch_rad: float, toe_in_rad: float) -> np.ndarray:

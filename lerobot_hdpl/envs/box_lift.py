@@ -27,7 +27,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lerobot_hdpl.control import LOW_LEVEL_RATE_HZ, interpolation_waypoints  # noqa: E402
-from lerobot_hdpl.envs.description import ASSETS_DIR, BoxCondition, Expert, SimRobot  # noqa: E402
+from lerobot_hdpl.envs.description import ASSETS_DIR, BoxCondition, Expert, SimRobot, squeeze_axis_of  # noqa: E402
 from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M  # noqa: E402
 from lerobot_hdpl.envs.task import RUNAWAY_SPEED, RUNNING, EpisodeMonitor  # noqa: E402
 
@@ -553,12 +553,13 @@ class BoxLiftEnv(gym.Env):
 
     @property
     def face_gaps_m(self) -> np.ndarray:
-        """Each hand point's distance (m) outside the box face on its side, along the box's width axis
-        (the left hand's face is on the box's +y side); negative once the hand is pressed past the face
-        (privileged, for figures: whether the hands closed to this box's width)."""
-        width_axis = self.data.xmat[self._box_body].reshape(3, 3)[:, 1]
-        across = (self.hand_positions_m - self.box_pos) @ width_axis
-        return np.array([across[0], -across[1]]) - self.condition.width_m / 2.0
+        """Each hand point's distance (m) outside the box face on its side, along the box's squeeze
+        axis (`squeeze_axis_of`: its width axis, or its depth axis for a box turned across, as AIREC's
+        untaught one; the left hand's face is on the box's +y side); negative once the hand is
+        pressed past the face (privileged, for figures: whether the hands closed to this box)."""
+        axis, half = squeeze_axis_of(self.data.xmat[self._box_body].reshape(3, 3), self.condition)
+        across = (self.hand_positions_m - self.box_pos) @ axis
+        return np.array([across[0], -across[1]]) - half
 
     @property
     def heights(self) -> np.ndarray:

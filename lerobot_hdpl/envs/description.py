@@ -99,6 +99,18 @@ class BoxCondition:
         }
 
 
+def squeeze_axis_of(box_rotation: np.ndarray, condition: BoxCondition) -> tuple[np.ndarray, float]:
+    """The horizontal unit vector from the box centre to the face the left hand squeezes, and the
+    box's half extent along it: of the box's local x and y axes (the columns of `box_rotation`, 3x3),
+    the one closer to world +y, with the width (local y) or depth (local x) that goes with it."""
+    local_x, local_y = box_rotation[:, 0].copy(), box_rotation[:, 1].copy()
+    if abs(local_y[1]) >= abs(local_x[1]):
+        axis, half = local_y, condition.width_m / 2
+    else:
+        axis, half = local_x, condition.depth_m / 2
+    return (-axis if axis[1] < 0 else axis), half
+
+
 class Expert(abc.ABC):
     """A scripted demonstrator for one episode; built at reset from privileged state."""
 
