@@ -281,11 +281,10 @@ class AirecExpert(Expert):
         self._q = [HOME_Q.copy(), HOME_Q.copy()]
         self._actions: list[np.ndarray] = []
 
-    def _plan(self, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator, ease_grip: bool,
-              squeeze_depth_m: tuple[float, float] | None, eased_grip_depth_m: float) -> None:
-        """Keyframes timed by the clock: both hands reach a standoff outside their faces, then close
-        in together and squeeze at one shared step."""
-        robot = self.robot
+    def _grasp_frame(self, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator):
+        """What both plans start from, drawn first and in this order: a uniform draw `u(bounds)`, the
+        squeeze axis and half extent, the fingers' forward direction, the box centre, the wrist pitch
+        and toe-in, and the fingers' direction."""
 
         def u(bounds):
             return float(rng.uniform(*bounds))
@@ -295,6 +294,14 @@ class AirecExpert(Expert):
         centre = np.asarray(box_start_pos, dtype=np.float64)
         pitch, toe_in = u(self.PITCH_RAD), u(self.TOE_IN_RAD)
         fingers = np.cos(pitch) * forward + np.array([0.0, 0.0, -np.sin(pitch)])
+        return u, axis, half, forward, centre, pitch, toe_in, fingers
+
+    def _plan(self, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator, ease_grip: bool,
+              squeeze_depth_m: tuple[float, float] | None, eased_grip_depth_m: float) -> None:
+        """Keyframes timed by the clock: both hands reach a standoff outside their faces, then close
+        in together and squeeze at one shared step."""
+        robot = self.robot
+        u, axis, half, forward, centre, pitch, toe_in, fingers = self._grasp_frame(condition, box_start_pos, rng)
         pad_point = centre + u(self.GRASP_FORWARD_M) * forward + np.array([0.0, 0.0, u(self.GRASP_HEIGHT_M)])
         squeeze = u(squeeze_depth_m or self.SQUEEZE_DEPTH_M)
         standoff = u(self.STANDOFF_M)
@@ -370,15 +377,7 @@ class AirecExpert(Expert):
         is, and the close ends at the touch, not at a time, so a policy can learn it from the taxels.
         """
         robot = self.robot
-
-        def u(bounds):
-            return float(rng.uniform(*bounds))
-
-        axis, half = squeeze_axis(condition)
-        forward = np.array([axis[1], -axis[0], 0.0])
-        centre = np.asarray(box_start_pos, dtype=np.float64)
-        pitch, toe_in = u(self.PITCH_RAD), u(self.TOE_IN_RAD)
-        fingers = np.cos(pitch) * forward + np.array([0.0, 0.0, -np.sin(pitch)])
+        u, axis, half, forward, centre, pitch, toe_in, fingers = self._grasp_frame(condition, box_start_pos, rng)
         pad_line = np.array([u(self.GUARDED_PRE_GRASP_X_M), 0.0, table_top_z + u(self.GUARDED_GRASP_HEIGHT_M)])
         squeeze = u(squeeze_depth_m or self.SQUEEZE_DEPTH_M)
         speed = u(self.GUARDED_CLOSE_SPEED_M)
