@@ -377,13 +377,14 @@ class AirecExpert(Expert):
         is, and the close ends at the touch, not at a time, so a policy can learn it from the taxels.
         """
         robot = self.robot
-        u, axis, half, forward, centre, pitch, toe_in, fingers = self._grasp_frame(condition, box_start_pos, rng)
+        u, axis, half, _, centre, pitch, toe_in, fingers = self._grasp_frame(condition, box_start_pos, rng)
         pad_line = np.array([u(self.GUARDED_PRE_GRASP_X_M), 0.0, table_top_z + u(self.GUARDED_GRASP_HEIGHT_M)])
         squeeze = u(squeeze_depth_m or self.SQUEEZE_DEPTH_M)
         speed = u(self.GUARDED_CLOSE_SPEED_M)
         lift = u(self.LIFT_M)
         self.squeeze_depth_m, self.lift_height_m = squeeze, lift
         t_start = u(self.START_DELAY_S)
+        per_s = 1.0 / CONTROL_PERIOD_S  # control steps per second: the plan is kept in steps
 
         def palm_site(pad_surface: np.ndarray, outward: np.ndarray) -> np.ndarray:
             return pad_surface - fingers * PAD_REACH_M + outward * PAD_SURFACE_FROM_PALM_SITE_M
@@ -395,27 +396,26 @@ class AirecExpert(Expert):
             pre_pad = pad_line + outward * u(self.GUARDED_PRE_GRASP_HALF_GAP_M)
             # along the squeeze axis: the face of the box, and how far the pads travel to touch it
             face = pad_line + outward * (float(np.dot(centre - pad_line, outward)) + half)
-            gap = float(np.dot(pre_pad - face, outward)) + self.GUARDED_TOUCH_DEPTH_M
-            if gap <= self.GUARDED_TOUCH_DEPTH_M:
-                raise ValueError(f"guarded close: the {side} pre-grasp pose is inside the box ({gap:+.3f} m)")
-            t_go = (t_start + u(self.ARM_LAG_S)) / CONTROL_PERIOD_S
+            clearance = float(np.dot(pre_pad - face, outward))
+            if clearance <= 0:
+                raise ValueError(f"guarded close: the {side} pre-grasp pose is inside the box ({clearance:+.3f} m)")
+            t_go = (t_start + u(self.ARM_LAG_S)) * per_s
             via = u(self.VIA_HEIGHT_M)
-            t_pre = t_go + u(self.GUARDED_REACH_S) / CONTROL_PERIOD_S
-            t_close = t_pre + u((0.1, 0.3)) / CONTROL_PERIOD_S
-            t_touch = t_close + gap / speed
+            t_pre = t_go + u(self.GUARDED_REACH_S) * per_s
+            t_close = t_pre + u((0.1, 0.3)) * per_s
+            t_touch = t_close + (clearance + self.GUARDED_TOUCH_DEPTH_M) / speed
             pre = palm_site(pre_pad, outward)
             mid = 0.5 * (home_positions[k] + pre) + np.array([0.0, 0.0, 0.5 * via])
             plans.append((side, outward, face, pre_pad, pre, mid, t_go, t_pre, t_close, t_touch))
-        s = 1.0 / CONTROL_PERIOD_S
-        t_contact = max(p[-1] for p in plans) + u((0.2, 0.4)) * s  # both hands touching, still
-        t_pressed = t_contact + u((0.3, 0.5)) * s
-        t_squeezed = t_pressed + u(self.SETTLE_S) * s
-        t_lifted = t_squeezed + u(self.LIFT_S) * s
-        t_hold = t_lifted + u(self.HOLD_S) * s
-        t_put = t_hold + u(self.PUT_S) * s
-        t_rest = t_put + u(self.SETTLE_S) * s
-        t_open = t_rest + u(self.RELEASE_S) * s
-        t_home = min(t_open + u(self.RETRACT_S) * s, EPISODE_STEPS - 2)
+        t_contact = max(p[-1] for p in plans) + u((0.2, 0.4)) * per_s  # both hands touching, still
+        t_pressed = t_contact + u((0.3, 0.5)) * per_s
+        t_squeezed = t_pressed + u(self.SETTLE_S) * per_s
+        t_lifted = t_squeezed + u(self.LIFT_S) * per_s
+        t_hold = t_lifted + u(self.HOLD_S) * per_s
+        t_put = t_hold + u(self.PUT_S) * per_s
+        t_rest = t_put + u(self.SETTLE_S) * per_s
+        t_open = t_rest + u(self.RELEASE_S) * per_s
+        t_home = min(t_open + u(self.RETRACT_S) * per_s, EPISODE_STEPS - 2)
         if t_open > EPISODE_STEPS - 4:
             raise ValueError(f"guarded close: the plan lets go at step {t_open:.0f} of {EPISODE_STEPS}")
 
