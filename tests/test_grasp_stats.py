@@ -7,6 +7,7 @@ import pytest
 from lerobot_hdpl.experiments.grasp_stats import (
     LIFT_DESCENT_M,
     LIFT_RISE_M,
+    TOUCH_FORCE_N,
     TOUCH_GAP_M,
     GraspTrace,
     by_outcome,
@@ -165,3 +166,19 @@ def test_the_closest_face_gap_tells_hands_that_touched_from_hands_closed_to_a_wi
     assert short["outcome"] == "fail" and short["squeeze_n"] is None
     assert all(2.0 < gap < 4.5 for gap in short["closest_face_gap_cm"]), short
     assert short["touch_steps"] == [None, None] and short["touch_lag_steps"] is None
+
+
+def test_the_airec_touch_is_told_by_the_taxels_where_the_palm_stays_outside_the_face():
+    """AIREC's hand point is its palm, which stays outside the face while the fingertip pads press it:
+    the gap alone would say neither hand ever touched (as every AIREC grasps.md said before)."""
+    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv
+
+    # Seed 0: the box right of centre, so the guarded close's right hand, the nearer, touches first.
+    row = _traced_expert_episode(AirecBoxLiftEnv(task="cardboard", guarded_close=True, render_mode=None), 0)
+    assert row["outcome"] == "success"
+    assert all(gap > 100 * TOUCH_GAP_M for gap in row["closest_face_gap_cm"]), row  # palms never at the face
+    assert touch_steps(np.full((5, 2), 0.004)) == [None, None]
+    assert None not in row["touch_steps"], row
+    assert row["touch_lag_steps"] <= -5, row  # the right hand waits at its face for the left
+    forces = np.array([[0.0, 0.0], [0.0, TOUCH_FORCE_N * 2], [TOUCH_FORCE_N * 2, TOUCH_FORCE_N * 2]])
+    assert touch_steps(np.full((3, 2), 0.004), forces) == [2, 1]

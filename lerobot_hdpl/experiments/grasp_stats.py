@@ -17,9 +17,10 @@ one row per episode and `by_outcome` to medians per outcome:
 - `closest_face_gap_cm`: how close each hand came to the box face on its side before the box left
   the table (negative: pressed past it), which tells hands that never closed to a box's width (the
   1000-step TOMM policies on the untaught 22 cm box) from hands that touched it;
-- `touch_steps`: the first step each hand is at its box face (within `TOUCH_GAP_M`) before the box
-  leaves the table, and `touch_lag_steps`: the right's minus the left's, which tell a hand that
-  stopped short (None) from one that got there late (the TOMM policies right of centre).
+- `touch_steps`: the first step each hand is at its box face (within `TOUCH_GAP_M`, or feeling more
+  than `TOUCH_FORCE_N`) before the box leaves the table, and `touch_lag_steps`: the right's minus
+  the left's, which tell a hand that stopped short (None) from one that got there late (the TOMM
+  policies right of centre).
 """
 
 from __future__ import annotations
@@ -41,6 +42,10 @@ BEFORE_UP_STEPS = 3
 TOUCH_GAP_M = 0.001
 """A hand touches its face once its hand point is this close outside it: where the TOMM palm's
 proximity first reads zero, the gap is 0.5-0.6 mm (the guarded-close demonstrator)."""
+TOUCH_FORCE_N = 0.3
+"""... or once it feels more than this: AIREC's hand point is its palm, which stays 4-5 mm outside
+its face while the fingertip pads press it, so there only the taxels tell the touch (0.5-2.9 N at the
+guarded close's 2 mm)."""
 
 
 def _first_steps(happened: np.ndarray) -> list[int | None]:
@@ -62,10 +67,13 @@ def lift_steps(heights: np.ndarray) -> list[int | None]:
     return _first_steps((hands > lowest + LIFT_RISE_M) & (lowest < hands[0] - LIFT_DESCENT_M))
 
 
-def touch_steps(face_gaps: np.ndarray) -> list[int | None]:
-    """For each hand (columns of `face_gaps`, metres outside its face), the first step it is within
-    `TOUCH_GAP_M` of its face; None: never."""
-    return _first_steps(face_gaps <= TOUCH_GAP_M)
+def touch_steps(face_gaps: np.ndarray, hand_forces: np.ndarray | None = None) -> list[int | None]:
+    """For each hand (columns of `face_gaps`, metres outside its face, and of `hand_forces`, newtons),
+    the first step it is within `TOUCH_GAP_M` of its face or feels more than `TOUCH_FORCE_N`; None: never."""
+    touching = face_gaps <= TOUCH_GAP_M
+    if hand_forces is not None:
+        touching = touching | (hand_forces > TOUCH_FORCE_N)
+    return _first_steps(touching)
 
 
 @dataclass
@@ -112,7 +120,7 @@ class GraspTrace:
         # the hands had to close to.
         approach = np.stack(self.face_gaps)[: up[0] if len(up) and up[0] > 0 else len(self.face_gaps)]
         row["closest_face_gap_cm"] = (100 * approach.min(axis=0)).round(1).tolist()
-        row["touch_steps"] = touch_steps(approach)
+        row["touch_steps"] = touch_steps(approach, forces[: len(approach)])
         row["touch_lag_steps"] = _right_minus_left(row["touch_steps"])
         if len(up) and up[0] > 0:
             before = slice(max(0, up[0] - BEFORE_UP_STEPS), up[0])
