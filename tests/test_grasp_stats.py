@@ -177,8 +177,10 @@ def test_the_airec_touch_is_told_by_the_taxels_where_the_palm_stays_outside_the_
     row = _traced_expert_episode(AirecBoxLiftEnv(task="cardboard", guarded_close=True, render_mode=None), 0)
     assert row["outcome"] == "success"
     assert all(gap > 100 * TOUCH_GAP_M for gap in row["closest_face_gap_cm"]), row  # palms never at the face
-    assert touch_steps(np.full((5, 2), 0.004)) == [None, None]
     assert None not in row["touch_steps"], row
     assert row["touch_lag_steps"] <= -5, row  # the right hand waits at its face for the left
+    # Palms held 4 mm out, as AIREC's squeezing: the gap alone finds no touch, the felt force does.
+    palms_outside = np.full((3, 2), 0.004)
     forces = np.array([[0.0, 0.0], [0.0, TOUCH_FORCE_N * 2], [TOUCH_FORCE_N * 2, TOUCH_FORCE_N * 2]])
-    assert touch_steps(np.full((3, 2), 0.004), forces) == [2, 1]
+    assert touch_steps(palms_outside) == [None, None]
+    assert touch_steps(palms_outside, forces) == [2, 1]
