@@ -282,6 +282,37 @@ def test_measured_input_weight_mixes_the_models_own_predictions_into_its_input(k
     assert not torch.allclose(actions(1.0, seq_b)[1:], measured[1:], atol=1e-6)
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_measured_point_weight_filters_the_attention_points_apart_from_the_sensors(kind):
+    seq = sequence_batch(b=1, t=6, seed=1)
+    other = sequence_batch(b=1, t=6, seed=2)
+    new_images, new_state = dict(seq), dict(seq)
+    for key in ("observation.images.left", "observation.images.right"):
+        new_images[key] = torch.cat([seq[key][:, :1], other[key][:, 1:]], dim=1)  # other images after step 0
+    new_state["observation.state"] = torch.cat([seq["observation.state"][:, :1], other["observation.state"][:, 1:]], dim=1)
+
+    def actions(batch, **weights):
+        torch.manual_seed(0)
+        policy = make_policy(kind, **weights, **FP32)
+        policy.reset()
+        return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(6)])
+
+    # Points from the model's own predictions alone, the sensors measured: later images change nothing,
+    # later states do.
+    points_predicted = {"measured_input_weight": 1.0, "measured_point_weight": 0.0}
+    torch.testing.assert_close(actions(new_images, **points_predicted), actions(seq, **points_predicted), rtol=0, atol=0)
+    assert not torch.allclose(actions(new_state, **points_predicted)[1:], actions(seq, **points_predicted)[1:], atol=1e-6)
+    # The other way round: measured points, predicted sensors.
+    sensors_predicted = {"measured_input_weight": 0.0, "measured_point_weight": 1.0}
+    torch.testing.assert_close(actions(new_state, **sensors_predicted), actions(seq, **sensors_predicted), rtol=0, atol=0)
+    assert not torch.allclose(actions(new_images, **sensors_predicted)[1:], actions(seq, **sensors_predicted)[1:], atol=1e-6)
+    # Unset, the points follow measured_input_weight.
+    torch.testing.assert_close(actions(seq, measured_input_weight=0.5),
+                               actions(seq, measured_input_weight=0.5, measured_point_weight=0.5), rtol=0, atol=0)
+    with pytest.raises(ValueError, match="measured_point_weight"):
+        make_config(measured_point_weight=-0.1)
+
+
 def test_measured_input_weight_outside_0_1_is_refused():
     with pytest.raises(ValueError, match="measured_input_weight"):
         make_config(measured_input_weight=1.5)

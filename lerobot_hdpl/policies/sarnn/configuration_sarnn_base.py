@@ -28,10 +28,10 @@ def _halves(n: int, what: str) -> tuple[list[int], list[int]]:
     return list(range(n // 2)), list(range(n // 2, n))
 
 
-def check_measured_input_weight(weight: float) -> None:
-    """Refuse a `measured_input_weight` outside [0, 1]; `reproduce` calls it before it trains anything."""
+def check_measured_input_weight(weight: float, name: str = "measured_input_weight") -> None:
+    """Refuse a measured-input weight outside [0, 1]; `reproduce` calls it before it trains anything."""
     if not 0.0 <= weight <= 1.0:
-        raise ValueError(f"measured_input_weight must be in [0, 1] (a mix of measured and predicted inputs); got {weight}")
+        raise ValueError(f"{name} must be in [0, 1] (a mix of measured and predicted inputs); got {weight}")
 
 
 @dataclass
@@ -80,6 +80,7 @@ class SarnnConfigBase(PreTrainedConfig):
         predict_images_at_inference: Decode the predicted next images in `select_action` (off: only points and sensors).
         record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
         measured_input_weight: Weight of the measured sensors and attention points in each select_action input; the rest is the model's own prediction of them from the step before (EIPL's input_param, a low-pass filter; 1.0: measured only).
+        measured_point_weight: The same weight for the attention points alone (None: measured_input_weight), the sensors keeping measured_input_weight.
 
     Optimizer (Adam, as in the paper; eps as in the reference):
         optimizer_lr: Adam learning rate.
@@ -165,6 +166,9 @@ class SarnnConfigBase(PreTrainedConfig):
     # EIPL offers input_param against real sensor noise: below 1 a glitch moves the command less,
     # at the price of following a moved object more slowly.
     measured_input_weight: float = 1.0
+    # On AIREC's frozen guarded-close policy the freeze follows the attention points: filtering the
+    # sensors alone leaves it, the points alone undo it (docs/investigations.md). Kept apart to tell which.
+    measured_point_weight: float | None = None
 
     optimizer_lr: float = 1e-3
     optimizer_betas: tuple[float, float] = (0.9, 0.999)
@@ -189,6 +193,8 @@ class SarnnConfigBase(PreTrainedConfig):
                 f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
             )
         check_measured_input_weight(self.measured_input_weight)
+        if self.measured_point_weight is not None:
+            check_measured_input_weight(self.measured_point_weight, "measured_point_weight")
         for name in ("input_noise_std", "state_noise_std"):
             value = getattr(self, name)
             if value is not None and not value >= 0.0:  # also refuses NaN

@@ -466,13 +466,15 @@ class SarnnCore(nn.Module):
         predict_images: bool,
         measured_weight: float = 1.0,
         previous: dict[str, Tensor] | None = None,
+        measured_point_weight: float | None = None,
     ) -> tuple[Tensor, dict[str, Tensor], dict[str, Tensor]]:
         """One 10 Hz step: images[side] (B, 3, H, W) in [0, 1], state (B, S) in [-1, 1].
 
         With `measured_weight` < 1 and the previous step's trace, the LSTMs read that mix of the
         measured state and points with the ones the model predicted for this step (EIPL's
         input_param). EIPL mixes the images themselves; mixing their attention points filters the
-        same input without decoding an image every step.
+        same input without decoding an image every step. `measured_point_weight` (None: the same
+        `measured_weight`) is the points' own weight, the state keeping `measured_weight`.
 
         Returns (action (B, A) in [-1, 1], the recurrent state to carry, the step's trace)."""
         b = state.shape[0]
@@ -481,9 +483,11 @@ class SarnnCore(nn.Module):
         enc = {s: self._encode_points(s, images[s].float()) for s in SIDES}
         state01 = to_unit_range(state.float())
         points_in, state01_in = enc, state01
+        w_points = measured_weight if measured_point_weight is None else measured_point_weight
+        if previous is not None and w_points < 1.0:
+            points_in = {s: w_points * enc[s] + (1.0 - w_points) * previous[f"{s}_points_pred"] for s in SIDES}
         if previous is not None and measured_weight < 1.0:
             w = measured_weight
-            points_in = {s: w * enc[s] + (1.0 - w) * previous[f"{s}_points_pred"] for s in SIDES}
             state01_in = w * state01 + (1.0 - w) * previous["state_pred"]
         sides = self._split_state(state01_in)
         x = {s: torch.cat([points_in[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}

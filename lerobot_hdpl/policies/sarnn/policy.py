@@ -124,6 +124,7 @@ class SarnnPolicyBase(PreTrainedPolicy):
             self.config.predict_images_at_inference,
             measured_weight=self.config.measured_input_weight,
             previous=self.last_step,
+            measured_point_weight=self.config.measured_point_weight,
         )
         if not torch.isfinite(action).all():
             # Never hand a NaN command to a robot: inputs were checked, so the weights are broken.
