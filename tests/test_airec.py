@@ -11,6 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from lerobot_hdpl.envs import ENVS, conditions
+from lerobot_hdpl.envs.task import LIFT_MIN_M
 from lerobot_hdpl.envs.airec import (
     ACTION_NAMES,
     CONDITIONS,
@@ -257,6 +258,26 @@ def test_opening_the_hands_in_the_air_is_a_fall():
         if term or trunc:
             break
     assert term and info["outcome"] == "fall" and info["is_success"] is False, info["end_reason"]
+    e.close()
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_grip_that_loosens_just_above_the_lift_threshold_is_a_fall_not_put_back(seed):
+    """The policies' slip: the hands open over a few steps as they go on rising, 3-4 cm up. The box
+    is back on the table before a 10 Hz check samples its fall speed; before DROP_STEP_M this
+    counted as lifted and put back, a success."""
+    e = AirecBoxLiftEnv(task="cardboard")
+    e.reset(seed=seed)
+    obs, info, _ = _run_expert_until(e, lambda o, i: e.box_pos[2] - e.box_start_pos[2] > LIFT_MIN_M)
+    assert info["lifted"] and info["outcome"] == "running" and e.box_pos[2] - e.box_start_pos[2] < 0.045
+    release, opened = _open_hands_command(e), 0.0
+    while True:
+        opened = min(1.0, opened + 0.3)
+        command = (1.0 - opened) * e.expert_action() + opened * release  # loosen while the lift goes on
+        obs, _, term, trunc, info = e.step(command.astype(np.float32))
+        if term or trunc:
+            break
+    assert term and info["outcome"] == "fall", (info["outcome"], info["end_reason"])
     e.close()
 
 

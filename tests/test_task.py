@@ -137,6 +137,32 @@ def test_opening_the_hands_in_the_air_is_a_drop_reported_as_fail_on_tomm():
     env.close()
 
 
+def _monitor_after(rises_and_holds, outcome_names=("success", "fall", "fail")):
+    """An EpisodeMonitor fed one control step per (box height above its start in m, held by both
+    hands), the box at rest between the checks, as a drop from low lands between two of them."""
+    from lerobot_hdpl.envs.task import EpisodeMonitor
+
+    start = np.array([0.5, 0.0, 0.1])
+    monitor = EpisodeMonitor(outcome_names, start)
+    for rise, held in rises_and_holds:
+        monitor.update(start + [0, 0, rise], np.zeros(3), np.full(2, 5.0 if held else 0.0))
+    monitor.finish(start + [0, 0, rises_and_holds[-1][0]], 1.0)
+    return monitor
+
+
+def test_a_box_that_lands_between_two_checks_after_a_let_go_in_the_air_is_dropped():
+    lift = [(0.0, True)] + [(0.01 * k, True) for k in range(1, 5)]  # up to 4 cm, held
+    dropped = _monitor_after(lift + [(0.0, False)] * 5)
+    assert dropped.outcome == "fall" and "dropped" in dropped.end_reason
+    assert _monitor_after(lift + [(0.0, False)] * 5, ("success", "force_error", "fail")).outcome == "fail"  # TOMM
+    # Put down held, 8 mm per step, then let go on the table: put back.
+    put_down = lift + [(0.032, True), (0.024, True), (0.016, True), (0.008, True), (0.002, True), (0.002, False)]
+    assert _monitor_after(put_down).outcome == "success"
+    # A hand that loses its grip for a step in the air while the box stays up is not a drop.
+    flicker = lift + [(0.04, False), (0.04, True)] + put_down[5:]
+    assert _monitor_after(flicker).outcome == "success"
+
+
 def test_not_putting_back_gives_fail():
     env = TommBoxLiftEnv(task="box_26cm")
     env.reset(seed=0)

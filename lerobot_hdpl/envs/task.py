@@ -28,6 +28,10 @@ DROP_SPEED_M_S = 0.3
 """A box falling faster than this, above the table and not held by both hands, has been dropped."""
 DROP_CLEARANCE_M = 0.01
 """Height of the box bottom above its rest height below which a fast descent is not a drop."""
+DROP_STEP_M = 0.01
+"""A box not held by both hands that came down more than this since the last control step, from
+above DROP_CLEARANCE_M, has been dropped: a box let go 3-5 cm up lands within one 0.1 s step, so
+its fall speed is never sampled and it would otherwise count as put back."""
 OFF_TABLE_M = 0.05
 """A box more than this below its start height has left the table."""
 RUNAWAY_SPEED = 1.0e3
@@ -50,6 +54,7 @@ class EpisodeMonitor:
         self.outcome = RUNNING
         self.end_reason = ""
         self.unstable = False
+        self._last_rise = 0.0  # the box's height above its start at the last control step
 
     def _end(self, outcome: str, reason: str) -> None:
         if self.outcome == RUNNING:
@@ -92,12 +97,11 @@ class EpisodeMonitor:
         if rise < -OFF_TABLE_M:
             self._end("fall" if self.both_grasped and "fall" in self.outcome_names else "fail", "box left the table")
             return
-        dropped = (
-            self.both_grasped
-            and not both
-            and rise > DROP_CLEARANCE_M
-            and float(box_vel[2]) < -DROP_SPEED_M_S
-        )
+        falling = rise > DROP_CLEARANCE_M and float(box_vel[2]) < -DROP_SPEED_M_S
+        # checked at 10 Hz: the whole fall from a low let-go fits between two checks
+        landed = self._last_rise > DROP_CLEARANCE_M and self._last_rise - rise > DROP_STEP_M
+        self._last_rise = rise
+        dropped = self.both_grasped and not both and (falling or landed)
         if dropped:
             self._end("fall" if "fall" in self.outcome_names else "fail", "box dropped after a two-hand grasp")
 
