@@ -11,7 +11,6 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from lerobot_hdpl.envs import ENVS, conditions
-from lerobot_hdpl.envs.task import LIFT_MIN_M
 from lerobot_hdpl.envs.airec import (
     ACTION_NAMES,
     CONDITIONS,
@@ -21,6 +20,7 @@ from lerobot_hdpl.envs.airec import (
     AirecExpert,
     squeeze_axis,
 )
+from lerobot_hdpl.envs.task import LIFT_MIN_M
 
 AIREC_ID = "lerobot_hdpl/AirecBoxLift-v0"
 TASKS = ("fabric", "cardboard", "blue", "white", "untrained")
