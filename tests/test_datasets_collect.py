@@ -312,9 +312,9 @@ def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, c
     plain, noisy = tmp_path / "plain", tmp_path / "noisy"
     common = ("--robot", "airec", "--episodes", "1", "--storage", "png", "--repo-id", "hdpl/airec_box_lift")
     assert collect.run(_args(*common, "--root", str(plain))) == 0
-    assert collect.run(_args(*common, "--root", str(noisy), "--command-noise", "0.03")) == 0
+    assert collect.run(_args(*common, "--root", str(noisy), "--command-noise", "0.01")) == 0
     record = json.loads((noisy / "meta" / collect.PROTOCOL_FILE).read_text())
-    assert record["command_noise"] == 0.03 and record["episodes"][0]["seed"] == 0  # not retried: same box
+    assert record["command_noise"] == 0.01 and record["episodes"][0]["seed"] == 0  # not retried: same box (at 0.02 seed 0 lets go 2 cm up: a drop)
     a = LeRobotDataset("hdpl/airec_box_lift", root=plain)
     b = LeRobotDataset("hdpl/airec_box_lift", root=noisy)
     # The demonstrator's plan depends on the seed only, so the recorded commands are the plain ones.
@@ -325,7 +325,7 @@ def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, c
     assert 0.02 < moved.max() < 0.3, moved.max()  # the arms went where the noisy commands sent them
     # Resuming the folder without the noise, or the plain one with it, is refused by name.
     assert collect.run(_args(*common, "--root", str(noisy), "--episodes", "2")) == 2
-    assert "command_noise: folder has 0.03, this command asks for 0.0" in capsys.readouterr().err
+    assert "command_noise: folder has 0.01, this command asks for 0.0" in capsys.readouterr().err
     # A folder recorded before the option (no such field in its sidecar) counts as noise 0.
     plain_record = json.loads((plain / "meta" / collect.PROTOCOL_FILE).read_text())
     del plain_record["command_noise"]

@@ -158,6 +158,10 @@ def test_a_box_that_lands_between_two_checks_after_a_let_go_in_the_air_is_droppe
     # Put down held, 8 mm per step, then let go on the table: put back.
     put_down = lift + [(0.032, True), (0.024, True), (0.016, True), (0.008, True), (0.002, True), (0.002, False)]
     assert _monitor_after(put_down).outcome == "success"
+    # ... or let go 1.2 cm up, no higher than a box may rest at the end: put back too.
+    assert _monitor_after(put_down[:-3] + [(0.012, True), (0.0, False)]).outcome == "success"
+    # Let go 2.4 cm up, higher than that: dropped.
+    assert _monitor_after(put_down[:-4] + [(0.024, True), (0.0, False)]).outcome == "fall"
     # A hand that loses its grip for a step in the air while the box stays up is not a drop.
     flicker = lift + [(0.04, False), (0.04, True)] + put_down[5:]
     assert _monitor_after(flicker).outcome == "success"

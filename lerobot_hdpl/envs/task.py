@@ -30,8 +30,9 @@ DROP_CLEARANCE_M = 0.01
 """Height of the box bottom above its rest height below which a fast descent is not a drop."""
 DROP_STEP_M = 0.01
 """A box not held by both hands that came down more than this since the last control step, from
-above DROP_CLEARANCE_M, has been dropped: a box let go 3-5 cm up lands within one 0.1 s step, so
-its fall speed is never sampled and it would otherwise count as put back."""
+higher than PUT_BACK_HEIGHT_TOLERANCE_M, has been dropped: a box let go 3-5 cm up lands within one
+0.1 s step, so its fall speed is never sampled, and it would otherwise count as put back. One let
+go no higher than it may rest at the end has been put back."""
 OFF_TABLE_M = 0.05
 """A box more than this below its start height has left the table."""
 RUNAWAY_SPEED = 1.0e3
@@ -99,7 +100,7 @@ class EpisodeMonitor:
             return
         falling = rise > DROP_CLEARANCE_M and float(box_vel[2]) < -DROP_SPEED_M_S
         # checked at 10 Hz: the whole fall from a low let-go fits between two checks
-        landed = self._last_rise > DROP_CLEARANCE_M and self._last_rise - rise > DROP_STEP_M
+        landed = self._last_rise > PUT_BACK_HEIGHT_TOLERANCE_M and self._last_rise - rise > DROP_STEP_M
         self._last_rise = rise
         dropped = self.both_grasped and not both and (falling or landed)
         if dropped:
