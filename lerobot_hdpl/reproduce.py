@@ -141,6 +141,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "
                              "the tables go to <out>/<robot>/measured_input_weight_W/, beside the default ones")
+    parser.add_argument("--measured-point-weight", type=float, default=None,
+                        help="also evaluate both SARNN policies with --policy.measured_point_weight=P: the attention "
+                             "points' own filter weight, apart from the sensors' (default: --measured-input-weight's); "
+                             "with both flags the tables go to <out>/<robot>/measured_input_weight_W_measured_point_weight_P/")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -203,9 +207,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               squeeze_depth_mm: tuple[float, float] | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
-    `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`)
-    that their evaluations and learning curves run with (`--policy.<field>=<value>` of lerobot-eval),
-    into a folder of their own (`<settings>/`: evaluations, tables, comparison, curve), beside the
+    `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
+    `measured_point_weight`) that their evaluations and learning curves run with (`--policy.<field>=<value>`
+    of lerobot-eval), into a folder of their own (`<settings>/`: evaluations, tables, comparison, curve), beside the
     default evaluations of the same checkpoints. `command_noise` > 0 records the demonstrations
     with DART noise (`lerobot-hdpl collect --command-noise`); `ease_grip` records them with the
     demonstrator relaxing its squeeze before it lets go (`lerobot-hdpl collect --ease-grip`), to
@@ -394,15 +398,19 @@ def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int,
 
 def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
     """The SARNN inference settings asked for on the command line (none: the checkpoints' own)."""
-    if args.measured_input_weight is None:
-        return {}
     from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import check_measured_input_weight
 
-    try:
-        check_measured_input_weight(args.measured_input_weight)
-    except ValueError as error:
-        raise SystemExit(f"lerobot-hdpl reproduce: --measured-input-weight: {error}") from None
-    return {"measured_input_weight": args.measured_input_weight}
+    overrides = {}
+    for field in ("measured_input_weight", "measured_point_weight"):
+        weight = getattr(args, field)
+        if weight is None:
+            continue
+        try:
+            check_measured_input_weight(weight, name=field)
+        except ValueError as error:
+            raise SystemExit(f"lerobot-hdpl reproduce: --{field.replace('_', '-')}: {error}") from None
+        overrides[field] = weight
+    return overrides
 
 
 def check_sarnn_overrides(budget: Budget) -> None:

@@ -421,7 +421,7 @@ def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the
     assert reproduce.sarnn_recipe("tomm", budgets[0])["policy.temperature_anneal_from"] == 0.01
 
 
-def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_in_the_table(tmp_path, monkeypatch):
+def test_measured_input_and_point_weights_reach_the_sarnn_evaluations_only_and_are_noted_in_the_table(tmp_path, monkeypatch):
     import argparse
 
     from lerobot_hdpl import reproduce
@@ -454,6 +454,18 @@ def test_measured_input_weight_reaches_the_sarnn_evaluations_only_and_is_noted_i
     assert not (tmp_path / "airec" / "table2_airec.md").exists()  # the default table is not overwritten
     with pytest.raises(SystemExit, match=r"--measured-input-weight: .*must be in \[0, 1\].*got 1.5"):
         reproduce.run(parser.parse_args(["--robot", "airec", "--measured-input-weight", "1.5"]))
+
+    # The attention points' own weight goes with it, into a folder named by both.
+    evaluations.clear()
+    with pytest.raises(Evaluated):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
+                                         "hierarchical_sarnn", "--measured-input-weight", "1", "--measured-point-weight", "0.3"]))
+    variant = "measured_input_weight_1.0_measured_point_weight_0.3"
+    assert {(tuple(o.items()), d.relative_to(tmp_path / "airec").parts[0]) for _, o, d in evaluations} == {
+        ((("measured_input_weight", 1.0), ("measured_point_weight", 0.3)), variant)}
+    assert "`--policy.measured_point_weight=0.3`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
+    with pytest.raises(SystemExit, match=r"--measured-point-weight: measured_point_weight must be in \[0, 1\].*got -0.1"):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--measured-point-weight", "-0.1"]))
 
 
 def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):
