@@ -423,10 +423,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="closed-loop episodes per condition")
     parser.add_argument("--seed", type=int, default=2000, help="seed of the first episode")
     parser.add_argument("--out", type=Path, default=Path("outputs/figures"), help="output folder")
+    for field in ("measured_input_weight", "measured_point_weight"):
+        parser.add_argument(f"--{field.replace('_', '-')}", type=float, default=None,
+                            help=f"run --policy (not --baseline) with --policy.{field} set, as lerobot-eval would "
+                                 "(default: the checkpoint's own)")
+
+
+def policy_overrides(args: argparse.Namespace) -> dict[str, float]:
+    """The inference settings asked for on the command line, as config fields."""
+    return {field: getattr(args, field) for field in ("measured_input_weight", "measured_point_weight")
+            if getattr(args, field, None) is not None}
 
 
 def run(args: argparse.Namespace) -> int:
-    policy, pre, post = load_policy(args.policy)
+    try:
+        policy, pre, post = load_policy(args.policy, policy_overrides(args))
+    except ValueError as error:
+        raise SystemExit(f"lerobot-hdpl figures: {error}") from None
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
             for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
     untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]

@@ -593,3 +593,20 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     with pytest.raises(SystemExit, match=r"--squeeze-depth-mm \(LOW HIGH in mm\): squeeze_depth_m must satisfy"):
         reproduce.run(parser.parse_args(["--robot", "tomm", "--out", str(tmp_path), "--squeeze-depth-mm", "24", "8"]))
     assert len(commands) == 10  # refused before the recording
+
+
+def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, untrained_tomm_checkpoint):
+    import argparse
+
+    from lerobot_hdpl import figures
+
+    checkpoint, _ = untrained_tomm_checkpoint(tmp_path)
+    parser = argparse.ArgumentParser()
+    figures.add_arguments(parser)
+    args = parser.parse_args(["--policy", str(checkpoint), "--robot", "tomm", "--measured-point-weight", "0.3"])
+    policy, *_ = figures.load_policy(checkpoint, figures.policy_overrides(args))
+    own, *_ = figures.load_policy(checkpoint)
+    assert (policy.config.measured_point_weight, own.config.measured_point_weight) == (0.3, None)
+    assert policy.config.measured_input_weight == own.config.measured_input_weight  # the one not asked for is kept
+    with pytest.raises(SystemExit, match=r"figures: measured_input_weight must be in \[0, 1\].*got 1.5"):
+        figures.run(parser.parse_args(["--policy", str(checkpoint), "--robot", "tomm", "--measured-input-weight", "1.5"]))

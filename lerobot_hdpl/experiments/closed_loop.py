@@ -29,12 +29,17 @@ CommandFilter = Callable[[np.ndarray, dict, int], np.ndarray]
 the command to send instead: a disturbance of the commands, such as experiments.hand_hold.HandHold."""
 
 
-def load_policy(path: Path):
-    """A trained checkpoint and its processors, as lerobot-eval builds them."""
+def load_policy(path: Path, overrides: dict[str, object] | None = None):
+    """A trained checkpoint and its processors, as lerobot-eval builds them; `overrides` are config
+    fields set as `--policy.<field>=<value>` sets them (checked by the config, as there)."""
+    import dataclasses
+
     from lerobot.configs.policies import PreTrainedConfig
     from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
     config = PreTrainedConfig.from_pretrained(path)
+    if overrides:
+        config = dataclasses.replace(config, **overrides)  # re-runs the config's own checks
     config.device = "cpu"
     policy = get_policy_class(config.type).from_pretrained(path, config=config)
     policy.eval()
