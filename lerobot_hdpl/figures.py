@@ -19,9 +19,11 @@ states, attention points and predictions are kept:
   arms lift together. Not a figure of the paper; it shows why AIREC grasps fall.
 - face_gaps.png: each hand's distance outside its box face over every untaught-condition episode
   (one row per episode: with the default 3 episodes, one per table position), beside the
-  demonstrator's on the same seed, with the palms' proximity range on TOMM: does the reach end
-  where the box stands, and near enough for the palms to sense it? Not a figure of the paper; it
-  shows a reach that is the same wherever the box stands.
+  demonstrator's on the same seed, with the palms' proximity range on TOMM, and dashed where each
+  hand's command put it: does the reach end where the box stands, near enough for the palms to
+  sense it, and do the commands keep pressing past the faces as the box is lifted? Not a figure of
+  the paper; it shows a reach that is the same wherever the box stands, and AIREC hands told to
+  open as they lift.
 - sideways_drift.png: the box's sideways offset from where it stood over every episode above,
   coloured by outcome, against the put-back tolerance; and a push test on the first episode that
   lifted the box (untaught condition first): the held box pushed sideways for 0.4 s
@@ -236,13 +238,17 @@ SENSING_RANGE_M = {"tomm": PROXIMITY_RANGE_M}
 
 
 def face_gap_panel(trace: GraspTrace, title: str, sensing_m: float | None) -> np.ndarray:
-    """Each hand's distance outside its box face over one episode (`lerobot-hdpl hold` draws it too)."""
+    """Each hand's distance outside its box face over one episode (solid), and where its command put it
+    (dashed: a hand told to open as it lifts lets go; `lerobot-hdpl hold` draws it too)."""
     gaps_cm = np.clip(100 * np.stack(trace.face_gaps), *FACE_GAP_AXIS_CM)
+    commanded_cm = np.clip(100 * np.stack(trace.commanded_face_gaps), *FACE_GAP_AXIS_CM)
     t = np.arange(len(gaps_cm))
     series = [(t, np.zeros(len(t)), "box face", (0, 0, 0), True)]
     if sensing_m is not None:
         series.append((t, np.full(len(t), 100 * sensing_m), "proximity range", (120, 120, 120), True))
-    series += [(t, gaps_cm[:, 0], "left hand", PALETTE[0], False), (t, gaps_cm[:, 1], "right hand", PALETTE[1], False)]
+    series += [(t, gaps_cm[:, 0], "left hand", PALETTE[0], False), (t, gaps_cm[:, 1], "right hand", PALETTE[1], False),
+               (t, commanded_cm[:, 0], "left commanded", PALETTE[0], True),
+               (t, commanded_cm[:, 1], "right commanded", PALETTE[1], True)]
     return line_plot(series, title, size=(300, 620), ylabel="cm outside its face", y_range=FACE_GAP_AXIS_CM)
 
 

@@ -118,7 +118,7 @@ def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
         return {"outcome": outcome, "lift_steps": [left, right], "lift_lag_steps": lag, "box_up_step": 20,
                 "squeeze_n": squeeze, "palm_above_box_centre_cm": None, "command_jitter": 0.01,
                 "max_tilt_deg": 5.0, "max_hand_gap_cm": 2.0, "closest_face_gap_cm": [-1.0, -0.5],
-                "touch_steps": list(touched), "touch_lag_steps": lag_of_touch}
+                "touch_steps": list(touched), "touch_lag_steps": lag_of_touch, "lift_opening_cm": 0.3}
 
     rows = [row("fall", 2, [10.0, 20.0]), row("fall", 6, [30.0, 40.0], touched=(5, 11)),
             row("fall", None, None, right=None, touched=(None, 9)), row("success", 0, [33.0, 33.0])]
@@ -133,7 +133,7 @@ def test_by_outcome_takes_medians_over_the_episodes_that_have_each_number():
     table = markdown(rows, [row("success", 0, [33.0, 33.0])])
     assert "| policy | fall | 3 | 4 | 1 | 20 / 30 |" in table
     assert "| demonstrator | success | 1 | 0 | 0 | 33 / 33 |" in table
-    assert table.splitlines()[2].endswith("| 2 | -1 / -0.5 | 4 | 1 / 0 |")
+    assert table.splitlines()[2].endswith("| 2 | -1 / -0.5 | 4 | 1 / 0 | 0.3 |")
 
 
 def _tomm_grasp(planned_width_m: float | None = None) -> dict:
@@ -184,3 +184,48 @@ def test_the_airec_touch_is_told_by_the_taxels_where_the_palm_stays_outside_the_
     forces = np.array([[0.0, 0.0], [0.0, TOUCH_FORCE_N * 2], [TOUCH_FORCE_N * 2, TOUCH_FORCE_N * 2]])
     assert touch_steps(palms_outside) == [None, None]
     assert touch_steps(palms_outside, forces) == [2, 1]
+
+
+def test_the_lift_opening_tells_hands_told_to_open_from_hands_told_to_squeeze():
+    """AIREC's falls (docs/investigations.md, "The AIREC hands are told to open as they lift"): the
+    commands move the hands out from the faces during the lift, where the demonstrator's keep pressing."""
+    from lerobot_hdpl.envs.airec import AirecBoxLiftEnv
+
+    plain = _traced_expert_episode(AirecBoxLiftEnv(task="blue", render_mode=None), 1)
+    assert plain["outcome"] == "success" and abs(plain["lift_opening_cm"]) < 0.5, plain
+
+    def open_as_it_lifts(env):
+        up, opened = [], []
+
+        def edit(step, command):
+            if not up and env.box_pos[2] - env.box_start_pos[2] > 0.005:
+                up.append(step)
+            if up:  # the shoulder rolls (joint 2 of each arm) turned out 0.03 rad more every step
+                opened.append(0.03)
+                command[[1, 7]] += sum(opened)
+        return edit
+
+    env = AirecBoxLiftEnv(task="blue", render_mode=None)
+    opening = _traced_expert_episode(env, 1, edit_command=open_as_it_lifts(env))
+    assert opening["outcome"] != "success" and opening["lift_opening_cm"] > 2.0, opening
+
+
+@pytest.mark.parametrize("robot", ["tomm", "airec"])
+def test_the_commanded_face_gaps_are_where_the_command_puts_the_hands(robot):
+    from lerobot_hdpl.envs.registry import ENVS
+
+    env = ENVS[robot](task="taught", render_mode=None)
+    try:
+        env.reset(seed=0)  # the arms stand at the command that holds their start pose
+        np.testing.assert_allclose(env.commanded_face_gaps_m, env.face_gaps_m, atol=2e-3)
+        start = env.face_gaps_m
+        command = env.last_command
+        command[1] += 0.05 if robot == "tomm" else 0.2  # TOMM: left hand y; AIREC: left shoulder roll, out
+        env.step(command.astype(np.float32))
+        told, moved = env.commanded_face_gaps_m - start, env.face_gaps_m - start
+        assert abs(told[1]) < 2e-3 and abs(moved[1]) < 2e-3  # the right hand neither told nor moved
+        if robot == "tomm":
+            assert told[0] == pytest.approx(0.05, abs=1e-6)  # TOMM is commanded by its hand points
+        assert told[0] > moved[0] + 0.005 > 0.005  # the hand is on its way out, not there yet
+    finally:
+        env.close()

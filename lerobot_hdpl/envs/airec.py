@@ -515,6 +515,9 @@ class AirecRobot(SimRobot):
         self.ik = DampedLeastSquaresIK(
             model, [IKChain.from_names(model, self.arm_joints[side], f"{side}_palm_site") for side in SIDES]
         )
+        # Forward kinematics of commands in a data of its own: the demonstrator's IK plans in self.ik's.
+        self._command_kinematics = mujoco.MjData(model)
+        self._hand_site_ids = np.array([model.site(name).id for name in self.hand_sites])
 
     @property
     def action_low(self) -> np.ndarray:
@@ -554,6 +557,13 @@ class AirecRobot(SimRobot):
     def hand_forces(self, data: mujoco.MjData) -> np.ndarray:
         """Sum of each hand's 8 fingertip taxels (newtons)."""
         return data.sensordata[self._taxel_adr].reshape(2, -1).sum(axis=1)
+
+    def commanded_hand_points(self, command: np.ndarray) -> np.ndarray:
+        data = self._command_kinematics
+        data.qpos[self._qpos_adr] = command
+        data.qpos[self._held_qpos_adr] = HELD_JOINT_TARGET_RAD
+        mujoco.mj_kinematics(self.model, data)
+        return data.site_xpos[self._hand_site_ids].copy()
 
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip,

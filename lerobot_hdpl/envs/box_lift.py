@@ -557,8 +557,17 @@ class BoxLiftEnv(gym.Env):
         axis (`squeeze_axis_of`: its width axis, or its depth axis for a box turned across, as AIREC's
         untaught one; the left hand's face is on the box's +y side); negative once the hand is
         pressed past the face (privileged, for figures: whether the hands closed to this box)."""
+        return self._gaps_outside_faces(self.hand_positions_m)
+
+    @property
+    def commanded_face_gaps_m(self) -> np.ndarray:
+        """`face_gaps_m` of the hand points the last command asks for (`SimRobot.commanded_hand_points`),
+        from the box where it is now: how deep the hands are told to press past the faces (privileged)."""
+        return self._gaps_outside_faces(self.robot.commanded_hand_points(self._command))
+
+    def _gaps_outside_faces(self, hand_points: np.ndarray) -> np.ndarray:
         axis, half = squeeze_axis_of(self.data.xmat[self._box_body].reshape(3, 3), self.condition)
-        across = (self.hand_positions_m - self.box_pos) @ axis
+        across = (hand_points - self.box_pos) @ axis
         return np.array([across[0], -across[1]]) - half
 
     @property

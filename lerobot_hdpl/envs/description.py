@@ -195,6 +195,11 @@ class SimRobot(abc.ABC):
         """One force magnitude per hand (left, right), checked against `force_limit_n` at 50 Hz."""
 
     @abc.abstractmethod
+    def commanded_hand_points(self, command: np.ndarray) -> np.ndarray:
+        """(2, 3): where `command` puts the left and right `hand_sites` (world frame, m), were the
+        low level to reach it (privileged, for figures: whether the hands are told to keep squeezing)."""
+
+    @abc.abstractmethod
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         """The scripted demonstrator for the episode just reset (privileged: env.condition,
         env.box_start_pos, the model); its variety comes from `rng` (drawn from the reset seed)."""

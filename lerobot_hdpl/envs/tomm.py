@@ -187,6 +187,9 @@ class TommRobot(SimRobot):
     def hand_forces(self, data: mujoco.MjData) -> np.ndarray:
         return data.sensordata[self._force_adr].copy()
 
+    def commanded_hand_points(self, command: np.ndarray) -> np.ndarray:
+        return np.asarray(command, dtype=np.float64).reshape(2, 3).copy()  # TOMM is commanded by its hand points
+
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         return TommExpert(env, rng)
 

@@ -20,7 +20,11 @@ one row per episode and `by_outcome` to medians per outcome:
 - `touch_steps`: the first step each hand is at its box face (within `TOUCH_GAP_M`, or feeling more
   than `TOUCH_FORCE_N`) before the box leaves the table, and `touch_lag_steps`: the right's minus
   the left's, which tell a hand that stopped short (None) from one that got there late (the TOMM
-  policies right of centre).
+  policies right of centre);
+- `lift_opening_cm`: how far the commands move the hands out from the box faces (the mean of both
+  hands' commanded face gaps, `BoxLiftEnv.commanded_face_gaps_m`; positive: told to open) over the
+  `LIFT_OPENING_STEPS` steps after the box leaves the table, which tells hands that let go because
+  they were told to open (AIREC's falls) from hands that slipped while told to squeeze.
 """
 
 from __future__ import annotations
@@ -46,6 +50,9 @@ TOUCH_FORCE_N = 0.3
 """... or once it feels more than this: AIREC's hand point is its palm, which stays 4-5 mm outside
 its face while the fingertip pads press it, so there only the taxels tell the touch (0.5-2.9 N at the
 guarded close's 2 mm)."""
+LIFT_OPENING_STEPS = 10
+"""The commanded squeeze is compared over this many control steps (1 s) after the box leaves the table:
+the demonstrators' lifts take 1-1.5 s."""
 
 
 def _first_steps(happened: np.ndarray) -> list[int | None]:
@@ -94,6 +101,8 @@ class GraspTrace:
     both_grasped: list[bool] = field(default_factory=list)
     face_gaps: list[np.ndarray] = field(default_factory=list)
     """Each hand's distance outside its box face (m, `BoxLiftEnv.face_gaps_m`)."""
+    commanded_face_gaps: list[np.ndarray] = field(default_factory=list)
+    """... and where the step before's command put it (m, `BoxLiftEnv.commanded_face_gaps_m`)."""
 
     def keep(self, env) -> None:
         """Record the unwrapped `BoxLiftEnv` as it is now."""
@@ -105,6 +114,7 @@ class GraspTrace:
         self.tilt_deg.append(env.box_tilt_deg)
         self.both_grasped.append(env.both_grasped)
         self.face_gaps.append(env.face_gaps_m)
+        self.commanded_face_gaps.append(env.commanded_face_gaps_m)
 
     def summary(self, outcome: str) -> dict:
         """The episode in one row (None where the event it needs never happened)."""
@@ -115,7 +125,7 @@ class GraspTrace:
         row = {"outcome": outcome, "lift_steps": lifts, "lift_lag_steps": _right_minus_left(lifts),
                "box_up_step": int(up[0]) if len(up) else None,
                "squeeze_n": None, "palm_above_box_centre_cm": None, "command_jitter": None,
-               "max_tilt_deg": None, "max_hand_gap_cm": None}
+               "max_tilt_deg": None, "max_hand_gap_cm": None, "lift_opening_cm": None}
         # Up to the lift only: once the box is up (or has fallen over) its faces are no longer where
         # the hands had to close to.
         approach = np.stack(self.face_gaps)[: up[0] if len(up) and up[0] > 0 else len(self.face_gaps)]
@@ -127,6 +137,9 @@ class GraspTrace:
             centre = heights[before, 2:3] + self.box_half_height_m
             row["squeeze_n"] = forces[before].mean(axis=0).round(1).tolist()
             row["palm_above_box_centre_cm"] = (100 * (heights[before, :2] - centre).mean(axis=0)).round(1).tolist()
+            commanded = np.stack(self.commanded_face_gaps).mean(axis=1)
+            later = min(up[0] + LIFT_OPENING_STEPS, len(commanded) - 1)
+            row["lift_opening_cm"] = round(100 * float(commanded[later] - commanded[up[0]]), 1)
         if len(grasped) >= 3:
             commands = np.stack(self.commands)[grasped]
             row["command_jitter"] = round(float(np.sqrt(np.mean(np.diff(commands, n=2, axis=0) ** 2))), 4)
@@ -144,7 +157,7 @@ def by_outcome(rows: list[dict]) -> dict[str, dict]:
                        "one_hand_never_lifted": sum((r["lift_steps"][0] is None) != (r["lift_steps"][1] is None) for r in group),
                        "hands_never_touched": [sum(r["touch_steps"][hand] is None for r in group) for hand in (0, 1)]}
         for key in ("lift_lag_steps", "squeeze_n", "palm_above_box_centre_cm", "command_jitter", "max_tilt_deg",
-                    "max_hand_gap_cm", "closest_face_gap_cm", "touch_lag_steps"):
+                    "max_hand_gap_cm", "closest_face_gap_cm", "touch_lag_steps", "lift_opening_cm"):
             values = [r[key] for r in group if r[key] is not None]
             entry[key] = np.round(np.median(np.asarray(values, dtype=np.float64), axis=0), 4).tolist() if values else None
         summary[outcome] = entry
@@ -156,8 +169,8 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
     header = ("| who | outcome | episodes | right lifts after left (steps) | one hand never lifts | squeeze before "
               "the box is up, L / R (N) | palms above box centre (cm) | command jitter | max tilt (deg) | max hand height gap (cm) | "
               "closest to its box face before the lift, L / R (cm) | right touches its face after left (steps) | "
-              "episodes a hand never touches, L / R |")
-    lines = [header, "|" + "---|" * 13]
+              "episodes a hand never touches, L / R | commanded opening over the lift's first second (cm) |")
+    lines = [header, "|" + "---|" * 14]
 
     def cell(value):
         if value is None:
@@ -169,7 +182,7 @@ def markdown(policy_rows: list[dict], demonstrator_rows: list[dict]) -> str:
             lines.append(f"| {who} | {outcome} | {e['episodes']} | {cell(e['lift_lag_steps'])} | {e['one_hand_never_lifted']} | "
                          f"{cell(e['squeeze_n'])} | {cell(e['palm_above_box_centre_cm'])} | {cell(e['command_jitter'])} | "
                          f"{cell(e['max_tilt_deg'])} | {cell(e['max_hand_gap_cm'])} | {cell(e['closest_face_gap_cm'])} | "
-                         f"{cell(e['touch_lag_steps'])} | {cell(e['hands_never_touched'])} |")
+                         f"{cell(e['touch_lag_steps'])} | {cell(e['hands_never_touched'])} | {cell(e['lift_opening_cm'])} |")
     return "\n".join(lines) + "\n"
 
 
