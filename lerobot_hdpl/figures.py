@@ -69,6 +69,7 @@ from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, lin
 from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_box
 from lerobot_hdpl.experiments.training_data import demonstrator_settings
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
+from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import FILTER_WEIGHT_FIELDS
 
 COMPARISON_FIGURE = "fig8_hier_vs_single.png"
 """The one figure that needs --baseline (a single_sarnn checkpoint)."""
@@ -429,7 +430,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="closed-loop episodes per condition")
     parser.add_argument("--seed", type=int, default=2000, help="seed of the first episode")
     parser.add_argument("--out", type=Path, default=Path("outputs/figures"), help="output folder")
-    for field in ("measured_input_weight", "measured_point_weight"):
+    for field in FILTER_WEIGHT_FIELDS:
         parser.add_argument(f"--{field.replace('_', '-')}", type=float, default=None,
                             help=f"run --policy (not --baseline) with --policy.{field} set, as lerobot-eval would "
                                  "(default: the checkpoint's own)")
@@ -437,8 +438,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def policy_overrides(args: argparse.Namespace) -> dict[str, float]:
     """The inference settings asked for on the command line, as config fields."""
-    return {field: getattr(args, field) for field in ("measured_input_weight", "measured_point_weight")
-            if getattr(args, field, None) is not None}
+    return {field: getattr(args, field) for field in FILTER_WEIGHT_FIELDS if getattr(args, field, None) is not None}
 
 
 def run(args: argparse.Namespace) -> int:

@@ -208,9 +208,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
-    `measured_point_weight`) that their evaluations and learning curves run with (`--policy.<field>=<value>`
-    of lerobot-eval), into a folder of their own (`<settings>/`: evaluations, tables, comparison, curve), beside the
-    default evaluations of the same checkpoints. `command_noise` > 0 records the demonstrations
+    `measured_point_weight`) that their evaluations and learning curves run with
+    (`--policy.<field>=<value>` of lerobot-eval), into a folder of their own (`<settings>/`:
+    evaluations, tables, comparison, curve), beside the default evaluations of the same checkpoints. `command_noise` > 0 records the demonstrations
     with DART noise (`lerobot-hdpl collect --command-noise`); `ease_grip` records them with the
     demonstrator relaxing its squeeze before it lets go (`lerobot-hdpl collect --ease-grip`), to
     `eased_grip_depth_mm` inside the box faces where given (`--eased-grip-depth-mm`); `guarded_close`
@@ -398,10 +398,10 @@ def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int,
 
 def sarnn_eval_overrides(args: argparse.Namespace) -> dict[str, object]:
     """The SARNN inference settings asked for on the command line (none: the checkpoints' own)."""
-    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import check_measured_input_weight
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import FILTER_WEIGHT_FIELDS, check_measured_input_weight
 
     overrides = {}
-    for field in ("measured_input_weight", "measured_point_weight"):
+    for field in FILTER_WEIGHT_FIELDS:
         weight = getattr(args, field)
         if weight is None:
             continue

@@ -28,6 +28,10 @@ def _halves(n: int, what: str) -> tuple[list[int], list[int]]:
     return list(range(n // 2)), list(range(n // 2, n))
 
 
+FILTER_WEIGHT_FIELDS = ("measured_input_weight", "measured_point_weight")
+"""The input filter's weights: inference settings that `reproduce` and `figures` take as flags."""
+
+
 def check_measured_input_weight(weight: float, name: str = "measured_input_weight") -> None:
     """Refuse a measured-input weight outside [0, 1]; `reproduce` calls it before it trains anything."""
     if not 0.0 <= weight <= 1.0:
