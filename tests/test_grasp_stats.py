@@ -195,14 +195,13 @@ def test_the_lift_opening_tells_hands_told_to_open_from_hands_told_to_squeeze():
     assert plain["outcome"] == "success" and abs(plain["lift_opening_cm"]) < 0.5, plain
 
     def open_as_it_lifts(env):
-        up, opened = [], []
+        up = []
 
         def edit(step, command):
             if not up and env.box_pos[2] - env.box_start_pos[2] > 0.005:
                 up.append(step)
             if up:  # the shoulder rolls (joint 2 of each arm) turned out 0.03 rad more every step
-                opened.append(0.03)
-                command[[1, 7]] += sum(opened)
+                command[[1, 7]] += 0.03 * (step - up[0] + 1)
         return edit
 
     env = AirecBoxLiftEnv(task="blue", render_mode=None)
