@@ -213,8 +213,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     evaluations, tables, comparison, curve), beside the default evaluations of the same checkpoints.
     `command_noise` > 0 records the demonstrations with DART noise (`lerobot-hdpl collect
     --command-noise`); `ease_grip` records them with the demonstrator relaxing its squeeze before it
-    lets go (`lerobot-hdpl collect --ease-grip`), to `eased_grip_depth_mm` inside the box faces where given (`--eased-grip-depth-mm`); `guarded_close`
-    with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`);
+    lets go (`lerobot-hdpl collect --ease-grip`), to `eased_grip_depth_mm` inside the box faces where
+    given (`--eased-grip-depth-mm`); `guarded_close` with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`);
     `placement_jitter_mm` with each demonstration's box placed up to that far from its mark
     (`collect --placement-jitter-mm`; the evaluations keep the env's 5 mm); `close_hesitation_steps`
     with the guarded close's hands pausing up to that long before and within it (`collect
