@@ -214,14 +214,14 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     `command_noise` > 0 records the demonstrations with DART noise (`lerobot-hdpl collect
     --command-noise`); `ease_grip` records them with the demonstrator relaxing its squeeze before it
     lets go (`lerobot-hdpl collect --ease-grip`), to `eased_grip_depth_mm` inside the box faces where
-    given (`--eased-grip-depth-mm`); `guarded_close` with a demonstrator that closes each hand until its palm meets the box (`collect --guarded-close`);
-    `placement_jitter_mm` with each demonstration's box placed up to that far from its mark
-    (`collect --placement-jitter-mm`; the evaluations keep the env's 5 mm); `close_hesitation_steps`
-    with the guarded close's hands pausing up to that long before and within it (`collect
-    --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a felt force
-    (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that squeeze
-    in the commands sent (`collect --squeeze-overpress-mm`); `demos_per_condition` with that many
-    demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`);
+    given (`--eased-grip-depth-mm`); `guarded_close` with a demonstrator that closes each hand until its
+    palm meets the box (`collect --guarded-close`); `placement_jitter_mm` with each demonstration's box
+    placed up to that far from its mark (`collect --placement-jitter-mm`; the evaluations keep the env's
+    5 mm); `close_hesitation_steps` with the guarded close's hands pausing up to that long before and
+    within it (`collect --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a
+    felt force (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that
+    squeeze in the commands sent (`collect --squeeze-overpress-mm`); `demos_per_condition` with that
+    many demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`);
     `squeeze_depth_mm` (low, high) with the demonstrator squeezing each box that far past its faces
     (`collect --squeeze-depth-mm`).
     """
