@@ -73,7 +73,10 @@ def line_plot(series: list[tuple[np.ndarray, np.ndarray, str, tuple, bool]], tit
         if label:
             ly = top + 14 + 14 * row
             row += 1
-            cv2.line(img, (legend_x, ly - 4), (legend_x + 20, ly - 4), bgr, 2)
+            # The swatch is drawn as its line is: two short dashes for a dashed series.
+            swatch = [(0, 7), (13, 20)] if dashed else [(0, 20)]
+            for x_from, x_to in swatch:
+                cv2.line(img, (legend_x + x_from, ly - 4), (legend_x + x_to, ly - 4), bgr, 1 if dashed else 2)
             text(img, label, (legend_x + 25, ly), 0.38)
     return img[:, :, ::-1].copy()  # BGR drawing -> RGB image
 
