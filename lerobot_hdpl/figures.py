@@ -432,7 +432,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("outputs/figures"), help="output folder")
     for field in FILTER_WEIGHT_FIELDS:
         parser.add_argument(f"--{field.replace('_', '-')}", type=float, default=None,
-                            help=f"run --policy (not --baseline) with --policy.{field} set, as lerobot-eval would "
+                            help=f"run --policy and --baseline with --policy.{field} set, as lerobot-eval would "
                                  "(default: the checkpoint's own)")
 
 
@@ -442,8 +442,10 @@ def policy_overrides(args: argparse.Namespace) -> dict[str, float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
+    try:  # both before any episode runs, so that a bad --baseline fails at once
         policy, pre, post = load_policy(args.policy, policy_overrides(args))
+        # Fig. 8's single_sarnn runs with the same weights, as reproduce's tables ran it.
+        baseline = load_policy(args.baseline, policy_overrides(args)) if args.baseline is not None else None
     except ValueError as error:
         raise SystemExit(f"lerobot-hdpl figures: {error}") from None
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
@@ -468,8 +470,8 @@ def run(args: argparse.Namespace) -> int:
     pushed = next((r for r in [*untaught, *runs] if r.lifted), untaught[0])
     pushes = push_test(policy, pre, post, args.robot, pushed.task, pushed.seed, demonstrator)
     written["sideways_drift.png"] = fig_sideways_drift(runs, *pushes, pushed.task, pushed.seed)
-    if args.baseline is not None:
-        base, base_pre, base_post = load_policy(args.baseline)
+    if baseline is not None:
+        base, base_pre, base_post = baseline
         single = [rollout(base, base_pre, base_post, args.robot, UNTAUGHT_TASK[args.robot], args.seed + i)
                   for i in range(args.episodes)]
         written[COMPARISON_FIGURE] = fig8_compare(untaught, single)

@@ -140,11 +140,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--measured-input-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_input_weight=W (EIPL's input_param: "
                              f"W x measured + (1 - W) x predicted inputs; default: the policies' {SarnnConfigBase.measured_input_weight:g}); "
-                             "the tables go to <out>/<robot>/measured_input_weight_W/, beside the default ones")
+                             "the tables and figures go to <out>/<robot>/measured_input_weight_W/, beside the default ones")
     parser.add_argument("--measured-point-weight", type=float, default=None,
                         help="also evaluate both SARNN policies with --policy.measured_point_weight=P: the attention "
                              "points' own filter weight, apart from the sensors' (default: --measured-input-weight's); "
-                             "with both flags the tables go to <out>/<robot>/measured_input_weight_W_measured_point_weight_P/")
+                             "with both flags the tables and figures go to <out>/<robot>/measured_input_weight_W_measured_point_weight_P/")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -208,9 +208,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
-    `measured_point_weight`) that their evaluations and learning curves run with
+    `measured_point_weight`) that their evaluations, learning curves and figures run with
     (`--policy.<field>=<value>` of lerobot-eval), into a folder of their own (`<settings>/`:
-    evaluations, tables, comparison, curve), beside the default evaluations of the same checkpoints.
+    evaluations, tables, comparison, curve, figures), beside the default ones of the same checkpoints.
     `command_noise` > 0 records the demonstrations with DART noise (`lerobot-hdpl collect
     --command-noise`); `ease_grip` records them with the demonstrator relaxing its squeeze before it
     lets go (`lerobot-hdpl collect --ease-grip`), to `eased_grip_depth_mm` inside the box faces where
@@ -341,7 +341,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                        out / "eval" / policy / "profile.json") for policy in policies}
     rows = comparison_rows(results, profiles, {p: timings.get(f"train_{p}_s") for p in policies}, timed_from_step)
     comparison_md, _, _ = write_comparison(robot, rows, TEST_TASKS[robot], report_dir)
-    figures_s = draw_figures(out, robot, checkpoints, seed, budget, quiet) if "hierarchical_sarnn" in checkpoints else None
+    # The figures run the SARNN policies as the tables did, and sit beside them.
+    figures_s = (draw_figures(report_dir, robot, checkpoints, seed, budget, quiet, override_flags)
+                 if "hierarchical_sarnn" in checkpoints else None)
     if figures_s is not None:
         timings["figures_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
@@ -365,10 +367,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
 
 def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int, budget: Budget,
-                 quiet: bool) -> float | None:
-    """`lerobot-hdpl figures` from this run's hierarchical checkpoint, and Fig. 8 against its
-    single_sarnn one when the run has it. Returns the seconds it took; None (nothing drawn) when
-    what is there came from those saves."""
+                 quiet: bool, override_flags: dict[str, str] | None = None) -> float | None:
+    """`lerobot-hdpl figures` into `out`/figures from this run's hierarchical checkpoint, and Fig. 8
+    against its single_sarnn one when the run has it; `override_flags` (the tables' SARNN inference
+    settings, by config field) become the figures' flags. Returns the seconds it took; None
+    (nothing drawn) when what is there came from those saves."""
     figures = out / "figures"
     sources_path = figures / "checkpoints.json"
     sources = {p: checkpoint_id(checkpoints[p]) for p in POLICIES if p in checkpoints}
@@ -389,6 +392,8 @@ def draw_figures(out: Path, robot: str, checkpoints: dict[str, Path], seed: int,
         (figures / COMPARISON_FIGURE).unlink()
         print(f"[reproduce] {robot}: removed {figures / COMPARISON_FIGURE}, drawn from an earlier hierarchical_sarnn "
               "save; run with --policies hierarchical_sarnn single_sarnn to redraw it", flush=True)
+    for field, value in (override_flags or {}).items():
+        command += [f"--{field.replace('_', '-')}", str(value)]
     figure_episodes = 1 if budget.name == "quick" else 3
     run_logged([*command, "--episodes", str(figure_episodes), "--seed", str(seed), "--out", str(figures)],
                out / "figures.log", quiet=quiet)

@@ -595,7 +595,28 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert len(commands) == 10  # refused before the recording
 
 
-def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, untrained_tomm_checkpoint):
+def test_the_figures_of_a_filtered_run_go_beside_its_tables_and_run_both_policies_filtered(tmp_path, monkeypatch):
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.experiments.budgets import BUDGETS
+
+    commands = []
+
+    def fake_run_logged(command, log, quiet=False):
+        commands.append((command, log))
+        Path(command[command.index("--out") + 1]).mkdir(parents=True)
+
+    monkeypatch.setattr(reproduce, "run_logged", fake_run_logged)
+    checkpoints = {p: tmp_path / "train" / p / "pretrained_model" for p in ("hierarchical_sarnn", "single_sarnn")}
+    report = tmp_path / "airec" / "measured_input_weight_0.3"
+    reproduce.draw_figures(report, "airec", checkpoints, 1000, BUDGETS["quick"], True, {"measured_input_weight": "0.3"})
+    (command, log), = commands
+    assert command[command.index("--measured-input-weight") + 1] == "0.3"
+    assert "--measured-point-weight" not in command  # only what was asked for
+    assert Path(command[command.index("--out") + 1]) == report / "figures" and log == report / "figures.log"
+    assert json.loads((report / "figures" / "checkpoints.json").read_text()).keys() == checkpoints.keys()
+
+
+def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, untrained_tomm_checkpoint, monkeypatch):
     import argparse
 
     from lerobot_hdpl import figures
@@ -610,3 +631,22 @@ def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, unt
     assert policy.config.measured_input_weight == own.config.measured_input_weight  # the one not asked for is kept
     with pytest.raises(SystemExit, match=r"figures: measured_input_weight must be in \[0, 1\].*got 1.5"):
         figures.run(parser.parse_args(["--policy", str(checkpoint), "--robot", "tomm", "--measured-input-weight", "1.5"]))
+
+    # Fig. 8's single_sarnn runs as reproduce's tables ran it: with the same weights.
+    single_checkpoint, _ = untrained_tomm_checkpoint(tmp_path, "single_sarnn")
+    loaded, real_load = {}, figures.load_policy
+
+    class Loaded(Exception):
+        """Raised at the first episode: both policies are loaded by then."""
+
+    def record_load(path, overrides=None):
+        loaded[path] = real_load(path, overrides)
+        return loaded[path]
+
+    monkeypatch.setattr(figures, "load_policy", record_load)
+    monkeypatch.setattr(figures, "rollout", lambda *a, **kw: (_ for _ in ()).throw(Loaded()))
+    with pytest.raises(Loaded):
+        figures.run(parser.parse_args(["--policy", str(checkpoint), "--baseline", str(single_checkpoint), "--robot",
+                                       "tomm", "--measured-point-weight", "0.3"]))
+    assert {path: p.config.measured_point_weight for path, (p, *_) in loaded.items()} == {
+        checkpoint: 0.3, single_checkpoint: 0.3}
