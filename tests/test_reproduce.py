@@ -595,7 +595,7 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert len(commands) == 10  # refused before the recording
 
 
-def test_the_figures_of_a_filtered_run_go_beside_its_tables_and_run_both_policies_filtered(tmp_path, monkeypatch):
+def test_the_figures_of_a_filtered_run_go_beside_its_tables_with_its_weights(tmp_path, monkeypatch):
     from lerobot_hdpl import reproduce
     from lerobot_hdpl.experiments.budgets import BUDGETS
 
