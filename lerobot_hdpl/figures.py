@@ -442,10 +442,11 @@ def policy_overrides(args: argparse.Namespace) -> dict[str, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    overrides = policy_overrides(args)
     try:  # both before any episode runs, so that a bad --baseline fails at once
-        policy, pre, post = load_policy(args.policy, policy_overrides(args))
+        policy, pre, post = load_policy(args.policy, overrides)
         # Fig. 8's single_sarnn runs with the same weights, as reproduce's tables ran it.
-        baseline = load_policy(args.baseline, policy_overrides(args)) if args.baseline is not None else None
+        baseline = load_policy(args.baseline, overrides) if args.baseline is not None else None
     except ValueError as error:
         raise SystemExit(f"lerobot-hdpl figures: {error}") from None
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
