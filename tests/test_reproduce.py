@@ -595,6 +595,33 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert len(commands) == 10  # refused before the recording
 
 
+def test_a_run_killed_in_training_keeps_its_collect_time_for_the_resumed_run(tmp_path, monkeypatch):
+    import argparse
+    import time
+
+    from lerobot_hdpl import reproduce
+
+    class Killed(Exception):
+        """The training process dies (a stop, a machine going away)."""
+
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: time.sleep(0.2))  # the recording takes its time
+    monkeypatch.setattr(reproduce, "train", lambda *a, **kw: (_ for _ in ()).throw(Killed()))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    args = parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies", "hierarchical_sarnn"])
+    with pytest.raises(Killed):
+        reproduce.run(args)
+    recorded = json.loads((tmp_path / "airec" / "run.json").read_text())["timings_s"]["collect_s"]
+    assert recorded >= 0.2
+
+    # Resumed: the demonstrations are reused in no time, and the time they took to record is kept.
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)
+    monkeypatch.setattr(reproduce, "recorded_episodes", lambda root: 10**6)
+    with pytest.raises(Killed):
+        reproduce.run(args)
+    assert json.loads((tmp_path / "airec" / "run.json").read_text())["timings_s"]["collect_s"] == recorded
+
+
 def test_the_figures_of_a_filtered_run_go_beside_its_tables_with_its_weights(tmp_path, monkeypatch):
     from lerobot_hdpl import reproduce
     from lerobot_hdpl.experiments.budgets import BUDGETS
