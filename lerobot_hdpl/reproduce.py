@@ -237,7 +237,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     timed_from_step: dict[str, int] = dict(previous_run.get("train_timed_from_step", {}))
 
     run_record = out / "run.json"
-    record_lock = threading.Lock()  # parallel trainings time themselves from their own threads
+    record_lock = threading.Lock()  # parallel trainings time themselves (and run.json) from their own threads
 
     def timed(key: str, done_before: bool, start: float) -> None:
         timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
@@ -286,9 +286,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         # An interrupted run resumes from its last save, and the time before that save died with the
         # process that spent it: the recorded time then covers the steps from that save on.
         if not (done_before or continued):
-            timed_from_step.pop(policy, None)
-            if (step := interrupted_at_step(out / "train" / policy)) is not None:
-                timed_from_step[policy] = step
+            step = interrupted_at_step(out / "train" / policy)
+            with record_lock:  # the other training's thread may be writing run.json from it
+                timed_from_step.pop(policy, None)
+                if step is not None:
+                    timed_from_step[policy] = step
         if policy in BASELINE_POLICIES:
             batch_size, extra_args = budget.baseline_batch_size, baseline_train_arguments(policy, budget)
             recipe = {"batch_size": batch_size}
