@@ -239,14 +239,18 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     run_record = out / "run.json"
     record_lock = threading.Lock()  # parallel trainings time themselves (and run.json) from their own threads
 
-    def timed(key: str, done_before: bool, start: float) -> None:
-        timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
-        # Kept at once, not only at the end: a run killed in a long training keeps its collect time.
+    def record_run(settings: dict[str, object] | None = None) -> None:
+        """Write run.json: the times so far over what it holds, or with `settings` the whole record."""
         with record_lock:
-            record = json.loads(run_record.read_text()) if run_record.exists() else {}
-            record |= {"timings_s": previous | timings, "train_timed_from_step": timed_from_step}
+            record = settings if settings is not None else (
+                json.loads(run_record.read_text()) if run_record.exists() else {})
+            record = record | {"timings_s": previous | timings, "train_timed_from_step": timed_from_step}
             run_record.parent.mkdir(parents=True, exist_ok=True)
             run_record.write_text(json.dumps(record, indent=2))
+
+    def timed(key: str, done_before: bool, start: float) -> None:
+        timings[key] = previous[key] if done_before and key in previous else time.perf_counter() - start
+        record_run()  # at once, not only at the end: a run killed in a long training keeps its collect time
 
     start = time.perf_counter()
     dataset_root = out / "dataset"
@@ -360,18 +364,13 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         timings["figures_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
-    run_record.write_text(json.dumps({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                                      "command_noise": command_noise, "ease_grip": ease_grip,
-                                      "eased_grip_depth_mm": eased_grip_depth_mm,
-                                      "guarded_close": guarded_close,
-                                      "placement_jitter_mm": placement_jitter_mm,
-                                      "close_hesitation_steps": close_hesitation_steps,
-                                      "squeeze_by_force": squeeze_by_force,
-                                      "squeeze_overpress_mm": squeeze_overpress_mm,
-                                      "demos_per_condition": protocol.demos_per_condition,
-                                      "squeeze_depth_mm": squeeze_depth_mm,
-                                      "policies": run_policies, "timings_s": previous | timings,
-                                      "train_timed_from_step": timed_from_step}, indent=2))
+    record_run({"robot": robot, "budget": budget.__dict__, "seed": seed,
+                "command_noise": command_noise, "ease_grip": ease_grip,
+                "eased_grip_depth_mm": eased_grip_depth_mm, "guarded_close": guarded_close,
+                "placement_jitter_mm": placement_jitter_mm, "close_hesitation_steps": close_hesitation_steps,
+                "squeeze_by_force": squeeze_by_force, "squeeze_overpress_mm": squeeze_overpress_mm,
+                "demos_per_condition": protocol.demos_per_condition, "squeeze_depth_mm": squeeze_depth_mm,
+                "policies": run_policies})
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
