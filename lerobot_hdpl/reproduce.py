@@ -360,8 +360,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # The figures run the SARNN policies as the tables did, and sit beside them.
     figures_s = (draw_figures(report_dir, robot, checkpoints, seed, budget, quiet, override_flags)
                  if "hierarchical_sarnn" in checkpoints else None)
-    if figures_s is not None:
-        timings["figures_s"] = figures_s
+    if figures_s is not None:  # keyed as the evaluations are: a filtered run's figures keep the default's time
+        timings[f"figures{'.' + variant if variant else ''}_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     record_run({"robot": robot, "budget": budget.__dict__, "seed": seed,

@@ -643,6 +643,32 @@ def test_the_figures_of_a_filtered_run_go_beside_its_tables_with_its_weights(tmp
     assert json.loads((report / "figures" / "checkpoints.json").read_text()).keys() == checkpoints.keys()
 
 
+def test_a_filtered_run_records_its_figures_time_beside_the_default_runs(tmp_path, monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.experiments.tables import ConditionResult
+
+    figure_seconds = iter([180.0, 530.0])
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)  # the dataset's collect
+    monkeypatch.setattr(reproduce, "train", lambda policy, *a, **kw: tmp_path / policy / "pretrained_model")
+    monkeypatch.setattr(reproduce, "evaluate", lambda checkpoint, robot, policy, task, trials, *a, **kw: ConditionResult(
+        robot, policy, task, outcomes=["fail"] * trials, both_reached=[False] * trials))
+    monkeypatch.setattr(reproduce, "cached_profile", lambda *a, **kw: None)
+    monkeypatch.setattr(reproduce, "comparison_rows", lambda *a, **kw: [])
+    comparison = tmp_path / "comparison.md"
+    comparison.write_text("")
+    monkeypatch.setattr(reproduce, "write_comparison", lambda *a, **kw: (comparison, None, None))
+    monkeypatch.setattr(reproduce, "draw_figures", lambda *a, **kw: next(figure_seconds))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    command = ["--robot", "tomm", "--quick", "--out", str(tmp_path), "--policies", "hierarchical_sarnn"]
+    reproduce.run(parser.parse_args(command))
+    reproduce.run(parser.parse_args([*command, "--measured-input-weight", "0.3"]))
+    timings = json.loads((tmp_path / "tomm" / "run.json").read_text())["timings_s"]
+    assert (timings["figures_s"], timings["figures.measured_input_weight_0.3_s"]) == (180.0, 530.0)
+
+
 def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, untrained_tomm_checkpoint, monkeypatch):
     import argparse
 
