@@ -325,6 +325,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     override_flags = flag_values(sarnn_overrides)
     variant = "_".join(f"{k}_{v}" for k, v in override_flags.items())
     report_dir = out / variant if variant else out
+    key_suffix = f".{variant}" if variant else ""  # run.json keeps such a run's times beside the default's
 
     def eval_dir(policy: str) -> Path:
         return (report_dir if policy in POLICIES else out) / "eval" / policy
@@ -339,7 +340,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed, eval_dir(policy) / task,
                               batch_size=eval_batch_size, quiet=quiet, policy_overrides=overrides)
-            timed(f"eval_{policy}_{task}{'.' + variant if overrides else ''}_s", done_before, start)
+            timed(f"eval_{policy}_{task}{key_suffix if overrides else ''}_s", done_before, start)
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
@@ -360,8 +361,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # The figures run the SARNN policies as the tables did, and sit beside them.
     figures_s = (draw_figures(report_dir, robot, checkpoints, seed, budget, quiet, override_flags)
                  if "hierarchical_sarnn" in checkpoints else None)
-    if figures_s is not None:  # keyed as the evaluations are: a filtered run's figures keep the default's time
-        timings[f"figures{'.' + variant if variant else ''}_s"] = figures_s
+    if figures_s is not None:
+        timings[f"figures{key_suffix}_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     record_run({"robot": robot, "budget": budget.__dict__, "seed": seed,
