@@ -40,6 +40,9 @@ def test_each_finished_episode_is_logged_once_with_its_seed_and_outcome(tmp_path
     # Hands that never move never reach the box: Table I's reach count must not count them.
     assert records[1]["outcome"] == still_info["outcome"] == "fail"
     assert records[1]["both_reached"] is False and still_info["both_reached"] is False
+    # How high and how far: the demonstrator lifts the box and puts it back where it was; still hands do neither.
+    assert records[0]["max_lift_m"] > 0.05 and records[0]["box_offset_m"] < 0.01
+    assert records[1]["max_lift_m"] == 0.0 and records[1]["box_offset_m"] < 0.001
 
 
 def test_env_config_passes_the_log_path_to_the_env(tmp_path):

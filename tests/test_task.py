@@ -154,6 +154,7 @@ def test_a_box_that_lands_between_two_checks_after_a_let_go_in_the_air_is_droppe
     lift = [(0.0, True)] + [(0.01 * k, True) for k in range(1, 5)]  # up to 4 cm, held
     dropped = _monitor_after(lift + [(0.0, False)] * 5)
     assert dropped.outcome == "fall" and "dropped" in dropped.end_reason
+    assert dropped.end_reason.endswith("from 4.0 cm up")  # the height it was let go from, not 0 where it landed
     assert _monitor_after(lift + [(0.0, False)] * 5, ("success", "force_error", "fail")).outcome == "fail"  # TOMM
     # Put down held, 8 mm per step, then let go on the table: put back.
     put_down = lift + [(0.032, True), (0.024, True), (0.016, True), (0.008, True), (0.002, True), (0.002, False)]
@@ -178,6 +179,7 @@ def test_not_putting_back_gives_fail():
             break
     assert info["outcome"] == "fail" and info["lifted"]
     assert "not put back" in info["end_reason"]
+    assert 0.10 < info["box_offset_m"] < 0.14  # where it was put down, 12 cm further forward
     env.close()
 
 

@@ -387,8 +387,8 @@ class BoxLiftEnv(gym.Env):
         """Append this finished episode to `outcome_log` (one JSON object per line)."""
         self._episode_logged = True
         record = {"seed": self._episode_seed, "task": self.task, **{k: info[k] for k in (
-            "outcome", "is_success", "both_reached", "both_grasped", "lifted", "step", "max_force_n", "end_reason",
-            "condition")}}
+            "outcome", "is_success", "both_reached", "both_grasped", "lifted", "step", "max_force_n", "max_lift_m",
+            "box_offset_m", "end_reason", "condition")}}
         self.outcome_log.parent.mkdir(parents=True, exist_ok=True)
         with open(self.outcome_log, "a") as f:  # one short write per line: safe with parallel envs
             f.write(json.dumps(record) + "\n")
@@ -479,6 +479,8 @@ class BoxLiftEnv(gym.Env):
             "condition": dict(self.condition_info),
             "step": self._step_count,
             "max_force_n": mon.max_force_n,
+            "max_lift_m": mon.max_lift_m,
+            "box_offset_m": mon.offset_m(self.box_pos),
             "unstable": mon.unstable,
             "end_reason": mon.end_reason,
             "action_clamped": self._last_clamped,

@@ -101,16 +101,23 @@ class EpisodeMonitor:
         falling = rise > DROP_CLEARANCE_M and float(box_vel[2]) < -DROP_SPEED_M_S
         # checked at 10 Hz: the whole fall from a low let-go fits between two checks
         landed = self._last_rise > PUT_BACK_HEIGHT_TOLERANCE_M and self._last_rise - rise > DROP_STEP_M
+        # the higher of the last two: a box that landed between two checks is already back at rest
+        let_go_m = max(self._last_rise, rise)
         self._last_rise = rise
         dropped = self.both_grasped and not both and (falling or landed)
         if dropped:
-            self._end("fall" if "fall" in self.outcome_names else "fail", "box dropped after a two-hand grasp")
+            self._end("fall" if "fall" in self.outcome_names else "fail",
+                      f"box dropped after a two-hand grasp, from {100 * let_go_m:.1f} cm up")
+
+    def offset_m(self, box_pos: np.ndarray) -> float:
+        """The box's horizontal distance from its start (m), the distance the put-back check judges."""
+        return float(np.linalg.norm(np.asarray(box_pos)[:2] - self.box_start_pos[:2]))
 
     def finish(self, box_pos: np.ndarray, box_up_z: float) -> str:
         """At the last step: success if lifted and put back near the start, else fail."""
         if self.done:
             return self.outcome
-        horizontal = float(np.linalg.norm(box_pos[:2] - self.box_start_pos[:2]))
+        horizontal = self.offset_m(box_pos)
         height = abs(float(box_pos[2] - self.box_start_pos[2]))
         tilt = float(np.degrees(np.arccos(np.clip(box_up_z, -1.0, 1.0))))
         if not self.both_grasped:
