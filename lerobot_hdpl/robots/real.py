@@ -9,14 +9,13 @@ sends the Eq. 3 commands (low_level.py).
 from __future__ import annotations
 
 import logging
-from functools import cached_property
 
 import numpy as np
 from lerobot.robots import Robot
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names
-from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin
+from lerobot_hdpl.robots.device_mixins import BimanualFeaturesMixin, NoCalibrationMixin
 from lerobot_hdpl.robots.low_level import InterpolatingController
 
 logger = logging.getLogger(__name__)
@@ -44,10 +43,9 @@ def image_from_ros(msg) -> np.ndarray:
     return image[..., ::-1].copy() if msg.encoding.lower() == "bgr8" else image.copy()
 
 
-class RealBimanualRobot(NoCalibrationMixin, Robot):
+class RealBimanualRobot(BimanualFeaturesMixin, NoCalibrationMixin, Robot):
     """Base of `Tomm` and `Airec`. Subclasses set `family` and implement the `_bridge_*` hooks."""
 
-    family: str = ""
 
     def __init__(self, config):
         super().__init__(config)
@@ -55,19 +53,7 @@ class RealBimanualRobot(NoCalibrationMixin, Robot):
         self.cameras: dict = {}  # the head camera arrives as a ROS 2 topic, not a LeRobot camera
         self.bridge = None
         self.controller: InterpolatingController | None = None
-        self.state_names, self.action_names = names.ROBOT_NAMES[self.family]
-        suffix = getattr(config, "feature_suffix", "")
-        self.feature_suffix = suffix
-        self.state_keys = [n + suffix for n in self.state_names]
-        self.action_keys = [n + suffix for n in self.action_names]
-
-    @cached_property
-    def observation_features(self) -> dict:
-        return names.observation_features(self.family, self.feature_suffix)
-
-    @cached_property
-    def action_features(self) -> dict:
-        return names.action_features(self.family, self.feature_suffix)
+        self._init_features(config)
 
     @property
     def is_connected(self) -> bool:

@@ -24,22 +24,20 @@ for a dataset recorded with `collect --placement-jitter-mm` and
 from __future__ import annotations
 
 import logging
-from functools import cached_property
 
 import numpy as np
 from lerobot.robots import Robot
 from lerobot.utils.decorators import check_if_already_connected, check_if_not_connected
 
 from lerobot_hdpl.robots import names, sim_registry
-from lerobot_hdpl.robots.device_mixins import NoCalibrationMixin
+from lerobot_hdpl.robots.device_mixins import BimanualFeaturesMixin, NoCalibrationMixin
 
 logger = logging.getLogger(__name__)
 
 
-class SimBimanualRobot(NoCalibrationMixin, Robot):
+class SimBimanualRobot(BimanualFeaturesMixin, NoCalibrationMixin, Robot):
     """Base of `TommSim` / `AirecSim`; subclasses set `family` and `gym_id`."""
 
-    family: str = ""
     gym_id: str = ""
 
     def __init__(self, config):
@@ -47,24 +45,12 @@ class SimBimanualRobot(NoCalibrationMixin, Robot):
         self.config = config
         self.cameras: dict = {}  # rendered by the env, not LeRobot cameras
         self.env = None
-        self.state_names, self.action_names = names.ROBOT_NAMES[self.family]
-        suffix = getattr(config, "feature_suffix", "")
-        self.feature_suffix = suffix
-        self.state_keys = [n + suffix for n in self.state_names]
-        self.action_keys = [n + suffix for n in self.action_names]
+        self._init_features(config)
         self.last_obs: dict | None = None
         self.last_info: dict = {}
         self.episodes_started = 0
         self.episode_steps = 0
         self.episode_done = False
-
-    @cached_property
-    def observation_features(self) -> dict:
-        return names.observation_features(self.family, self.feature_suffix)
-
-    @cached_property
-    def action_features(self) -> dict:
-        return names.action_features(self.family, self.feature_suffix)
 
     @property
     def is_connected(self) -> bool:
