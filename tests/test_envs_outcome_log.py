@@ -43,6 +43,9 @@ def test_each_finished_episode_is_logged_once_with_its_seed_and_outcome(tmp_path
     # How high and how far: the demonstrator lifts the box and puts it back where it was; still hands do neither.
     assert records[0]["max_lift_m"] > 0.05 and records[0]["box_offset_m"] < 0.01
     assert records[1]["max_lift_m"] == 0.0 and records[1]["box_offset_m"] < 0.001
+    # The log follows the episode's last info, less the per-step clamp flag.
+    assert set(records[1]) == {"seed", "task"} | (set(still_info) - {"action_clamped"})
+    assert records[1]["end_reason"] == still_info["end_reason"] and records[1]["unstable"] is False
 
 
 def test_env_config_passes_the_log_path_to_the_env(tmp_path):

@@ -386,9 +386,9 @@ class BoxLiftEnv(gym.Env):
     def _log_outcome(self, info: dict) -> None:
         """Append this finished episode to `outcome_log` (one JSON object per line)."""
         self._episode_logged = True
-        record = {"seed": self._episode_seed, "task": self.task, **{k: info[k] for k in (
-            "outcome", "is_success", "both_reached", "both_grasped", "lifted", "step", "max_force_n", "max_lift_m",
-            "box_offset_m", "end_reason", "condition")}}
+        # the episode's info as it ended, less what only describes its last step
+        record = {"seed": self._episode_seed, "task": self.task,
+                  **{k: v for k, v in info.items() if k != "action_clamped"}}
         self.outcome_log.parent.mkdir(parents=True, exist_ok=True)
         with open(self.outcome_log, "a") as f:  # one short write per line: safe with parallel envs
             f.write(json.dumps(record) + "\n")
