@@ -46,7 +46,6 @@ def image_from_ros(msg) -> np.ndarray:
 class RealBimanualRobot(BimanualFeaturesMixin, NoCalibrationMixin, Robot):
     """Base of `Tomm` and `Airec`. Subclasses set `family` and implement the `_bridge_*` hooks."""
 
-
     def __init__(self, config):
         super().__init__(config)
         self.config = config
