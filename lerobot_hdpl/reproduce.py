@@ -29,7 +29,15 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from lerobot_hdpl.datasets.collect import PROTOCOLS, protocol_for, squeeze_depth_m
+from lerobot_hdpl.datasets.collect import (
+    PROTOCOLS,
+    DEMONSTRATION_DEFAULTS,
+    add_demonstration_arguments,
+    demonstration_flags,
+    demonstration_options,
+    protocol_for,
+    squeeze_depth_m,
+)
 from lerobot_hdpl.datasets.collect import default_repo_id as dataset_repo_id
 from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
@@ -92,44 +100,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --action-offset-from-state: only these entries of each side's command are offsets, "
                              "the others positions (TOMM: 1, the sideways y the hands close along; default: all); "
                              "a folder trained otherwise is refused")
-    parser.add_argument("--command-noise", type=float, default=0.0,
-                        help="record DART demonstrations: `lerobot-hdpl collect --command-noise` (rad for AIREC, m for TOMM; "
-                             "default 0, the paper's plain ones); a folder recorded with another value is refused")
-    parser.add_argument("--ease-grip", action="store_true",
-                        help="record the demonstrations with the demonstrator relaxing its squeeze on the set-down box "
-                             "before letting go (`lerobot-hdpl collect --ease-grip`); a folder recorded without it is refused")
-    parser.add_argument("--eased-grip-depth-mm", type=float, default=None,
-                        help="with --ease-grip: how far inside the box faces the demonstrator's hands relax to "
-                             "(`lerobot-hdpl collect --eased-grip-depth-mm`; default 3; negative: clear of the faces); "
-                             "a folder recorded with another depth is refused")
-    parser.add_argument("--guarded-close", action="store_true",
-                        help="record a demonstrator that reaches a pre-grasp pose fixed on the table and closes "
-                             "each hand until it touches the box (`lerobot-hdpl collect --guarded-close`); a folder "
-                             "recorded without it is refused")
-    parser.add_argument("--close-hesitation-steps", type=float, default=0.0,
-                        help="with --guarded-close: record a demonstrator whose hands pause up to this many control "
-                             "steps before and within their close (`lerobot-hdpl collect --close-hesitation-steps`; "
-                             "default 0); a folder recorded with another value is refused")
-    parser.add_argument("--squeeze-by-force", action="store_true",
-                        help="with --guarded-close: record a demonstrator that squeezes each hand to a felt palm "
-                             "force, not to a depth (`lerobot-hdpl collect --squeeze-by-force`); a folder recorded "
-                             "otherwise is refused")
-    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
-                        help="with --squeeze-by-force: record a demonstrator whose hands are pushed up to this far "
-                             "past their squeeze in the command sent only (`lerobot-hdpl collect "
-                             "--squeeze-overpress-mm`; default 0); a folder recorded with another value is refused")
-    parser.add_argument("--placement-jitter-mm", type=float, default=None,
-                        help="record the demonstrations with each box placed up to this far from its table mark "
-                             "(`lerobot-hdpl collect --placement-jitter-mm`; default 5, as the evaluation places it); "
-                             "a folder recorded with another value is refused")
-    parser.add_argument("--demos-per-condition", type=int, default=None,
-                        help="record this many demonstrations of each condition (`lerobot-hdpl collect "
-                             "--demos-per-condition`; default 4, the paper's: 24 TOMM / 48 AIREC episodes); a folder "
-                             "recorded with another count is refused")
-    parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
-                        help="record a demonstrator that squeezes each box LOW..HIGH mm past its faces, drawn per "
-                             "episode (`lerobot-hdpl collect --squeeze-depth-mm`; default its own, TOMM 14-24 mm); a "
-                             "folder recorded with another range is refused")
+    add_demonstration_arguments(parser, passed_on=True)
     parser.add_argument("--temperature", type=float, default=None,
                         help="override the spatial-softmax temperature of both SARNN policies (default: the policies' own, "
                              f"{SarnnConfigBase.temperature:g} as the reference's); a folder trained with another value is "
@@ -200,31 +171,18 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
-              command_noise: float = 0.0, ease_grip: bool = False,
-              eased_grip_depth_mm: float | None = None, guarded_close: bool = False,
-              placement_jitter_mm: float | None = None, close_hesitation_steps: float = 0.0,
-              squeeze_by_force: bool = False, squeeze_overpress_mm: float = 0.0,
-              demos_per_condition: int | None = None,
-              squeeze_depth_mm: tuple[float, float] | None = None) -> list[ConditionResult]:
+              demonstrations: dict[str, object] | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
     `measured_point_weight`) that their evaluations, learning curves and figures run with
     (`--policy.<field>=<value>` of lerobot-eval), into a folder of their own (`<settings>/`:
     evaluations, tables, comparison, curve, figures), beside the default ones of the same checkpoints.
-    `command_noise` > 0 records the demonstrations with DART noise (`lerobot-hdpl collect
-    --command-noise`); `ease_grip` records them with the demonstrator relaxing its squeeze before it
-    lets go (`lerobot-hdpl collect --ease-grip`), to `eased_grip_depth_mm` inside the box faces where
-    given (`--eased-grip-depth-mm`); `guarded_close` with a demonstrator that closes each hand until its
-    palm meets the box (`collect --guarded-close`); `placement_jitter_mm` with each demonstration's box
-    placed up to that far from its mark (`collect --placement-jitter-mm`; the evaluations keep the env's
-    5 mm); `close_hesitation_steps` with the guarded close's hands pausing up to that long before and
-    within it (`collect --close-hesitation-steps`); `squeeze_by_force` with each hand squeezing to a
-    felt force (`collect --squeeze-by-force`), `squeeze_overpress_mm` with its hands pushed past that
-    squeeze in the commands sent (`collect --squeeze-overpress-mm`); `demos_per_condition` with that
-    many demonstrations of each condition instead of the paper's 4 (`collect --demos-per-condition`);
-    `squeeze_depth_mm` (low, high) with the demonstrator squeezing each box that far past its faces
-    (`collect --squeeze-depth-mm`).
+    `demonstrations` are how the dataset is recorded where it differs from the paper's plain
+    demonstrations (`collect.demonstration_options`: DART noise, eased grips, closing by touch, wider
+    placement, more demonstrations, deeper squeezes...), passed on to `lerobot-hdpl collect` as its
+    flags (`collect.demonstration_flags`) and written to run.json; the evaluations keep the env's own
+    settings.
     """
     out = out / robot
     timings: dict[str, float] = {}
@@ -254,7 +212,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     start = time.perf_counter()
     dataset_root = out / "dataset"
-    protocol = protocol_for(robot, demos_per_condition)
+    demonstrations = demonstrations or {}
+    protocol = protocol_for(robot, demonstrations.get("demos_per_condition"))
     n_episodes = protocol.n_episodes if budget.episodes is None else budget.episodes
     # collect resumes a folder of its protocol (and refuses any other), so it runs either way.
     reusing = (recorded_episodes(dataset_root) or 0) >= n_episodes
@@ -263,16 +222,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                                       f"recording {n_episodes} demonstrations into {dataset_root}"), flush=True)
     run_logged([console_script("lerobot-hdpl"), "collect", "--robot", robot, "--root", str(dataset_root),
                 "--repo-id", dataset_repo_id(robot), "--seed", str(seed), "--episodes", str(n_episodes),
-                *(["--command-noise", str(command_noise)] if command_noise else []),
-                *(["--ease-grip"] if ease_grip else []),
-                *(["--eased-grip-depth-mm", str(eased_grip_depth_mm)] if eased_grip_depth_mm is not None else []),
-                *(["--guarded-close"] if guarded_close else []),
-                *(["--close-hesitation-steps", str(close_hesitation_steps)] if close_hesitation_steps else []),
-                *(["--squeeze-by-force"] if squeeze_by_force else []),
-                *(["--squeeze-overpress-mm", str(squeeze_overpress_mm)] if squeeze_overpress_mm else []),
-                *(["--placement-jitter-mm", str(placement_jitter_mm)] if placement_jitter_mm is not None else []),
-                *(["--demos-per-condition", str(demos_per_condition)] if demos_per_condition is not None else []),
-                *(["--squeeze-depth-mm", *map(str, squeeze_depth_mm)] if squeeze_depth_mm is not None else [])],
+                *demonstration_flags(demonstrations)],
                out / "collect.log", quiet=quiet)
     timed("collect_s", reusing, start)
 
@@ -366,11 +316,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     record_run({"robot": robot, "budget": budget.__dict__, "seed": seed,
-                "command_noise": command_noise, "ease_grip": ease_grip,
-                "eased_grip_depth_mm": eased_grip_depth_mm, "guarded_close": guarded_close,
-                "placement_jitter_mm": placement_jitter_mm, "close_hesitation_steps": close_hesitation_steps,
-                "squeeze_by_force": squeeze_by_force, "squeeze_overpress_mm": squeeze_overpress_mm,
-                "demos_per_condition": protocol.demos_per_condition, "squeeze_depth_mm": squeeze_depth_mm,
+                **DEMONSTRATION_DEFAULTS, **demonstrations, "demos_per_condition": protocol.demos_per_condition,
                 "policies": run_policies})
     print(markdown_table(results))
     print(comparison_md.read_text())
@@ -460,12 +406,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
-                  sarnn_overrides=sarnn_eval_overrides(args), command_noise=args.command_noise,
-                  ease_grip=args.ease_grip, eased_grip_depth_mm=args.eased_grip_depth_mm,
-                  guarded_close=args.guarded_close, placement_jitter_mm=args.placement_jitter_mm,
-                  close_hesitation_steps=args.close_hesitation_steps, squeeze_by_force=args.squeeze_by_force,
-                  squeeze_overpress_mm=args.squeeze_overpress_mm, demos_per_condition=args.demos_per_condition,
-                  squeeze_depth_mm=args.squeeze_depth_mm)
+                  sarnn_overrides=sarnn_eval_overrides(args), demonstrations=demonstration_options(args))
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

@@ -595,6 +595,30 @@ def test_the_demonstration_flags_reach_the_recording_of_the_demonstrations(tmp_p
     assert len(commands) == 10  # refused before the recording
 
 
+def test_every_demonstration_flag_of_reproduce_means_the_same_to_collect():
+    """reproduce's recording flags come from collect's table: any value given to reproduce is passed
+    on as flags that collect parses back to the same value, and none is passed on where not given."""
+    import argparse
+
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.datasets import collect
+
+    reproduce_parser, collect_parser = argparse.ArgumentParser(), argparse.ArgumentParser()
+    reproduce.add_arguments(reproduce_parser)
+    collect.add_arguments(collect_parser)
+    asked = ["--command-noise", "0.02", "--ease-grip", "--eased-grip-depth-mm", "-5", "--guarded-close",
+             "--close-hesitation-steps", "4", "--squeeze-by-force", "--squeeze-overpress-mm", "10",
+             "--placement-jitter-mm", "15", "--demos-per-condition", "8", "--squeeze-depth-mm", "30", "40"]
+    options = collect.demonstration_options(reproduce_parser.parse_args(["--robot", "airec", *asked]))
+    assert all(value != collect.DEMONSTRATION_DEFAULTS[name] for name, value in options.items())
+    assert set(options) == {flag.removeprefix("--").replace("-", "_") for flag in collect.DEMONSTRATION_FLAGS}
+    passed_on = collect.demonstration_flags(options)
+    recorded = collect.demonstration_options(collect_parser.parse_args(["--robot", "airec", "--root", "d", *passed_on]))
+    assert recorded == options
+    plain = collect.demonstration_options(reproduce_parser.parse_args(["--robot", "airec"]))
+    assert plain == collect.DEMONSTRATION_DEFAULTS and collect.demonstration_flags(plain) == []
+
+
 def test_a_run_killed_in_training_keeps_its_collect_time_for_the_resumed_run(tmp_path, monkeypatch):
     import argparse
     import time

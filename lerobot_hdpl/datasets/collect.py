@@ -170,6 +170,100 @@ def squeeze_depth_m(values_mm) -> list[float] | None:
         raise ValueError(f"--squeeze-depth-mm (LOW HIGH in mm): {exc}") from None
 
 
+# The ways a recording may differ from the paper's plain demonstrations, as one table: collect's
+# flags, and the ones `reproduce` passes on to it (`add_demonstration_arguments`, `demonstration_flags`).
+# Each help says what collect records; the order is the order reproduce passes them on in.
+DEMONSTRATION_FLAGS: dict[str, dict] = {
+    "--command-noise": dict(
+        type=float, default=0.0,
+        help="DART: send the demonstrator's commands with this much slowly wandering noise "
+             "(expert.CommandNoise; rad for AIREC, m for TOMM) while recording its clean commands "
+             "(default 0: the paper's plain demonstrations). Measured: AIREC's demonstrator still succeeds 12/12 "
+             "at 0.02 rad, 7/12 at 0.04; TOMM's is ~10x less tolerant, 8/12 at 0.01 m (failures are "
+             "retried with other seeds, and after --max-retries kept with a warning)"),
+    "--ease-grip": dict(
+        action="store_true",
+        help="the demonstrator relaxes its squeeze on the set-down box before letting go, so that a "
+             "firm still squeeze at table height comes before the lift only (default: it lets go "
+             "from the full squeeze, as before; see docs/investigations.md)"),
+    "--eased-grip-depth-mm": dict(
+        type=float, default=None,
+        help="with --ease-grip: how far inside the box faces the hands relax to before letting go "
+             "(default 3, about 1.5 N on TOMM; negative: clear of the faces, no touch)"),
+    "--guarded-close": dict(
+        action="store_true",
+        help="the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
+             "its position, and closes each hand until it touches the face, so that the close ends "
+             "at a touch the hand senses (default: it reaches the box's faces from their true pose)"),
+    "--close-hesitation-steps": dict(
+        type=float, default=0.0,
+        help="with --guarded-close: each hand waits up to this many control steps before its close "
+             "and stops up to as long part-way through it, each pause drawn on its own (default 0: "
+             "no pauses; at most 10)"),
+    "--squeeze-by-force": dict(
+        action="store_true",
+        help="with --guarded-close: from the touch until the set-down box has settled, each hand "
+             "presses by how far its palm's force is from the plan's, step by step, so the squeeze "
+             "ends at a felt force (default: at the plan's depth past the touch)"),
+    "--squeeze-overpress-mm": dict(
+        type=float, default=0.0,
+        help="with --squeeze-by-force: push both hands up to this far past their squeeze four times "
+             "per episode, 1-3 steps each, in the command sent only; the recorded command stays the "
+             "regulator's, which backs off (default 0: never; at most 20)"),
+    "--placement-jitter-mm": dict(
+        type=float, default=None,
+        help="place each demonstration's box up to this far from its table mark, uniform on each "
+             "horizontal axis (default 5, as the evaluation places it; at most 50)"),
+    "--demos-per-condition": dict(
+        type=int, default=None,
+        help="demonstrations of each condition (default 4, the paper's: 24 TOMM / 48 AIREC episodes; "
+             f"at most {MAX_DEMOS_PER_CONDITION})"),
+    "--squeeze-depth-mm": dict(
+        type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+        help="the demonstrator squeezes each box this far past its faces, drawn per episode "
+             "(default: its own range, TOMM 14-24 mm, AIREC 20-30 mm)"),
+}
+
+
+def _dest(flag: str) -> str:
+    return flag.removeprefix("--").replace("-", "_")
+
+
+DEMONSTRATION_DEFAULTS: dict[str, object] = {
+    _dest(flag): keywords.get("default", False) for flag, keywords in DEMONSTRATION_FLAGS.items()}
+"""The `DEMONSTRATION_FLAGS` as argparse leaves them when not given, keyed by their argparse names."""
+
+
+def add_demonstration_arguments(parser: argparse.ArgumentParser, passed_on: bool = False) -> None:
+    """The `DEMONSTRATION_FLAGS` on `parser`; `passed_on`: for a command that records its dataset through
+    collect (`reproduce`), whose folder recorded with other values is refused, as its help then says."""
+    for flag, keywords in DEMONSTRATION_FLAGS.items():
+        if passed_on:
+            keywords = keywords | {"help": f"record with `lerobot-hdpl collect {flag}`: {keywords['help']}; "
+                                           "a folder recorded otherwise is refused"}
+        parser.add_argument(flag, **keywords)
+
+
+def demonstration_options(args: argparse.Namespace) -> dict[str, object]:
+    """The `DEMONSTRATION_FLAGS`' values in `args`, keyed by their argparse names."""
+    return {name: getattr(args, name) for name in DEMONSTRATION_DEFAULTS}
+
+
+def demonstration_flags(options: dict[str, object]) -> list[str]:
+    """collect's command-line flags for the `options` (`demonstration_options`) that are not their
+    defaults, in `DEMONSTRATION_FLAGS`' order; an option missing from `options` is its default."""
+    flags: list[str] = []
+    for flag, keywords in DEMONSTRATION_FLAGS.items():
+        value = options.get(_dest(flag), DEMONSTRATION_DEFAULTS[_dest(flag)])
+        if value == DEMONSTRATION_DEFAULTS[_dest(flag)]:
+            continue
+        if keywords.get("action") == "store_true":
+            flags.append(flag)
+        else:
+            flags += [flag, *map(str, value if keywords.get("nargs") else [value])]
+    return flags
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
@@ -181,44 +275,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="camera frames as mp4 video or PNG inside the parquet files")
     parser.add_argument("--max-retries", type=int, default=3,
                         help="re-run a demonstration that does not succeed up to this many times")
-    parser.add_argument("--command-noise", type=float, default=0.0,
-                        help="DART: send the demonstrator's commands with this much slowly wandering noise "
-                             "(expert.CommandNoise; rad for AIREC, m for TOMM) while recording its clean commands "
-                             "(default 0: the paper's plain demonstrations). Measured: AIREC's demonstrator still succeeds 12/12 "
-                             "at 0.02 rad, 7/12 at 0.04; TOMM's is ~10x less tolerant, 8/12 at 0.01 m (failures are "
-                             "retried with other seeds, and after --max-retries kept with a warning)")
-    parser.add_argument("--ease-grip", action="store_true",
-                        help="the demonstrator relaxes its squeeze on the set-down box before letting go, so that a "
-                             "firm still squeeze at table height comes before the lift only (default: it lets go "
-                             "from the full squeeze, as before; see docs/investigations.md)")
-    parser.add_argument("--eased-grip-depth-mm", type=float, default=None,
-                        help="with --ease-grip: how far inside the box faces the hands relax to before letting go "
-                             "(default 3, about 1.5 N on TOMM; negative: clear of the faces, no touch)")
-    parser.add_argument("--guarded-close", action="store_true",
-                        help="the demonstrator reaches a pre-grasp pose fixed on the table, whatever the box and "
-                             "its position, and closes each hand until it touches the face, so that the close ends "
-                             "at a touch the hand senses (default: it reaches the box's faces from their true pose)")
-    parser.add_argument("--close-hesitation-steps", type=float, default=0.0,
-                        help="with --guarded-close: each hand waits up to this many control steps before its close "
-                             "and stops up to as long part-way through it, each pause drawn on its own (default 0: "
-                             "no pauses; at most 10)")
-    parser.add_argument("--squeeze-by-force", action="store_true",
-                        help="with --guarded-close: from the touch until the set-down box has settled, each hand "
-                             "presses by how far its palm's force is from the plan's, step by step, so the squeeze "
-                             "ends at a felt force (default: at the plan's depth past the touch)")
-    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
-                        help="with --squeeze-by-force: push both hands up to this far past their squeeze four times "
-                             "per episode, 1-3 steps each, in the command sent only; the recorded command stays the "
-                             "regulator's, which backs off (default 0: never; at most 20)")
-    parser.add_argument("--placement-jitter-mm", type=float, default=None,
-                        help="place each demonstration's box up to this far from its table mark, uniform on each "
-                             "horizontal axis (default 5, as the evaluation places it; at most 50)")
-    parser.add_argument("--squeeze-depth-mm", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
-                        help="the demonstrator squeezes each box this far past its faces, drawn per episode "
-                             "(default: its own range, TOMM 14-24 mm, AIREC 20-30 mm)")
-    parser.add_argument("--demos-per-condition", type=int, default=None,
-                        help="demonstrations of each condition (default 4, the paper's: 24 TOMM / 48 AIREC episodes; "
-                             f"at most {MAX_DEMOS_PER_CONDITION})")
+    add_demonstration_arguments(parser)
     parser.add_argument("--push", action="store_true", help="push the finished dataset to the Hub")
     parser.add_argument("--private", action="store_true", help="with --push: a private repo")
     parser.add_argument("--checkpoint-every", type=int, default=4,
