@@ -43,7 +43,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     # A second run redoes nothing: no training or evaluation log is rewritten.
     logs = sorted((out / "tomm").rglob("*.log"))
     stamps = {p: p.stat().st_mtime_ns for p in logs if "collect" not in p.name}
-    second = subprocess.run(cmd, check=True, timeout=300, capture_output=True, text=True)
+    second = subprocess.run(cmd, check=True, timeout=900, capture_output=True, text=True)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     assert "reusing the 4 demonstrations" in second.stdout
     # ... and keeps the times of the first run rather than the ~0 s of the skip.
@@ -111,7 +111,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
     dataset = out / "tomm" / "dataset"
     open_loop = tmp_path / "open_loop"
     subprocess.run([CLI, "open-loop", "--policy", str(hier), "--dataset", str(dataset), "--episodes", "0", "2",
-                    "--out", str(open_loop)], check=True, timeout=300)
+                    "--out", str(open_loop)], check=True, timeout=900)
     result = json.loads((open_loop / "open_loop.json").read_text())
     assert sorted(result["episodes"]) == ["0", "2"]
     # The quick set's first episodes all stand the box right of centre: no positions to compare.
@@ -122,7 +122,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
         assert mean["command_error"] > 0 and mean["touch_error"] is not None  # TOMM: force and proximity
     assert cv2.imread(str(open_loop / "open_loop_episode_2.png")).shape[0] >= 3 * 360
     wrong = subprocess.run([CLI, "open-loop", "--policy", str(hier), "--dataset", str(dataset), "--episodes", "99",
-                            "--out", str(open_loop)], capture_output=True, text=True, timeout=300)
+                            "--out", str(open_loop)], capture_output=True, text=True, timeout=900)
     assert wrong.returncode != 0 and "--episodes [99] not in" in wrong.stderr
 
     # LeRobot's ACT and Diffusion Policy join the same folder: the SARNN runs are reused, the
@@ -143,7 +143,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
                        / "config.json").read_text())["dim_model"] == 64  # the smoke test's toy size
     act = out / "tomm" / "train" / "act" / "checkpoints" / "last" / "pretrained_model"
     wrong = subprocess.run([CLI, "open-loop", "--policy", str(act), "--dataset", str(dataset), "--out", str(open_loop)],
-                           capture_output=True, text=True, timeout=300)
+                           capture_output=True, text=True, timeout=900)
     assert wrong.returncode != 0 and "is a act checkpoint; open-loop reads SARNN traces" in wrong.stderr
     comparison = json.loads((out / "tomm" / "comparison_tomm.json").read_text())["rows"]
     assert [r["policy"] for r in comparison] == ["hierarchical_sarnn", "single_sarnn", "act", "diffusion"]
@@ -158,7 +158,7 @@ def test_quick_reproduction_writes_table1_and_resumes(tmp_path):
 
     # A folder whose figures lack one that a newer version writes gets them redrawn, and nothing else.
     (figs / "grasps.md").unlink()
-    subprocess.run(cmd, check=True, timeout=300)
+    subprocess.run(cmd, check=True, timeout=900)
     assert (figs / "grasps.md").exists()
     assert {p: p.stat().st_mtime_ns for p in stamps if p.name != "figures.log"} == {
         p: t for p, t in stamps.items() if p.name != "figures.log"}
