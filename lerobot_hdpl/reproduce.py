@@ -30,8 +30,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lerobot_hdpl.datasets.collect import (
-    PROTOCOLS,
     DEMONSTRATION_DEFAULTS,
+    PROTOCOLS,
     add_demonstration_arguments,
     demonstration_flags,
     demonstration_options,
