@@ -253,9 +253,9 @@ def demonstration_flags(options: dict[str, object]) -> list[str]:
     """collect's command-line flags for the `options` (`demonstration_options`) that are not their
     defaults, in `DEMONSTRATION_FLAGS`' order; an option missing from `options` is its default."""
     flags: list[str] = []
-    for flag, keywords in DEMONSTRATION_FLAGS.items():
-        value = options.get(_dest(flag), DEMONSTRATION_DEFAULTS[_dest(flag)])
-        if value == DEMONSTRATION_DEFAULTS[_dest(flag)]:
+    for (flag, keywords), (name, default) in zip(DEMONSTRATION_FLAGS.items(), DEMONSTRATION_DEFAULTS.items()):
+        value = options.get(name, default)
+        if value == default:
             continue
         if keywords.get("action") == "store_true":
             flags.append(flag)
