@@ -17,8 +17,6 @@ Prints a table and writes JSON (default benchmarks/results/bench_policy_latency.
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import time
 from pathlib import Path
 
@@ -27,6 +25,7 @@ import torch
 from lerobot_hdpl.experiments.comparison import latency_summary
 from lerobot_hdpl.policies.sarnn.core import NO_FAST_BF16, SIDES, cpu_runs_bf16, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch, step_batch
+from report import write_report  # benchmarks/report.py, beside this script
 
 
 def _percentiles(times_s: list[float]) -> dict:
@@ -198,20 +197,8 @@ def main() -> None:
         summary["act_chunk_vs_ours_fp32"] = act_p50 / ours
         line += f"; one ACT chunk costs {act_p50 / ours:.0f}x one fp32 step"
     print(line)
-    payload = {
-        "load_average_1_5_15_min": os.getloadavg(),
-        "cpu_count": os.cpu_count(),
-        "threads": args.threads,
-        "steps": args.steps,
-        "results": results,
-        "summary": summary,
-        "bf16_accuracy": accuracy,
-        "torch": torch.__version__,
-        "cpu_runs_bf16": cpu_runs_bf16(),
-    }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(payload, indent=2))
-    print(f"wrote {args.out}")
+    write_report(args.out, args.threads,
+                 {"steps": args.steps, "results": results, "summary": summary, "bf16_accuracy": accuracy})
 
 
 if __name__ == "__main__":

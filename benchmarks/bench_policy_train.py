@@ -37,6 +37,7 @@ import torch
 
 from lerobot_hdpl.policies.sarnn.core import NO_FAST_BF16, SIDES, cpu_runs_bf16, masked_mse, to_unit_range
 from lerobot_hdpl.policies.sarnn.synthetic import make_policy, sequence_batch
+from report import write_report  # benchmarks/report.py, beside this script
 
 
 def _peak_rss_mb() -> float:
@@ -273,20 +274,8 @@ def main() -> None:
             f"{k} {v:.1e}" for k, v in acc["relative_loss_difference"].items() if k != "point_loss_weight"
         )
     )
-    payload = {
-        "load_average_1_5_15_min": os.getloadavg(),
-        "cpu_count": os.cpu_count(),
-        "threads": args.threads,
-        "speed": speed,
-        "memory": memory,
-        "summary": summary,
-        "bf16_accuracy": acc,
-        "torch": torch.__version__,
-        "cpu_runs_bf16": cpu_runs_bf16(),
-    }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(payload, indent=2))
-    print(f"wrote {args.out}")
+    write_report(args.out, args.threads,
+                 {"speed": speed, "memory": memory, "summary": summary, "bf16_accuracy": acc})
 
 
 if __name__ == "__main__":
