@@ -1,7 +1,8 @@
-"""What every benchmark's JSON says about the machine it ran on, and how it is written.
+"""What the policy benchmarks' JSON says about the machine they ran on, and how it is written.
 
 Figures from a shared 2-core machine move with its load, so each result file carries the load
-average, the CPU count, the torch threads and whether the CPU runs bf16 fast, beside the figures.
+average, the CPU count, the torch threads and whether the CPU runs bf16 fast, beside the figures
+(bench_policy_latency.py and bench_policy_train.py import it as the module beside them).
 """
 
 from __future__ import annotations
