@@ -253,7 +253,9 @@ def demonstration_flags(options: dict[str, object]) -> list[str]:
     """collect's command-line flags for the `options` (`demonstration_options`) that are not their
     defaults, in `DEMONSTRATION_FLAGS`' order; an option missing from `options` is its default."""
     flags: list[str] = []
-    for (flag, keywords), (name, default) in zip(DEMONSTRATION_FLAGS.items(), DEMONSTRATION_DEFAULTS.items()):
+    # DEMONSTRATION_DEFAULTS is built from DEMONSTRATION_FLAGS in its order; strict catches a table edited apart.
+    pairs = zip(DEMONSTRATION_FLAGS.items(), DEMONSTRATION_DEFAULTS.items(), strict=True)
+    for (flag, keywords), (name, default) in pairs:
         value = options.get(name, default)
         if value == default:
             continue
