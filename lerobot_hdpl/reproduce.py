@@ -117,6 +117,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also evaluate both SARNN policies with --policy.measured_point_weight=P: the attention "
                              "points' own filter weight, apart from the sensors' (default: --measured-input-weight's); "
                              "with both flags the tables and figures go to <out>/<robot>/measured_input_weight_W_measured_point_weight_P/")
+    parser.add_argument("--measured-motion-weight", type=float, default=None,
+                        help="also evaluate both SARNN policies with --policy.measured_motion_weight=M: the motion "
+                             "entries' own filter weight (TOMM hand xyz, AIREC joints), apart from touch's (default: "
+                             "--measured-input-weight's); its folder's name ends in _measured_motion_weight_M")
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
@@ -175,7 +179,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
-    `measured_point_weight`) that their evaluations, learning curves and figures run with
+    `measured_point_weight`, `measured_motion_weight`) that their evaluations, learning curves and figures run with
     (`--policy.<field>=<value>` of lerobot-eval), into a folder of their own (`<settings>/`:
     evaluations, tables, comparison, curve, figures), beside the default ones of the same checkpoints.
     `demonstrations` are how the dataset is recorded where it differs from the paper's plain

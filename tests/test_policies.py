@@ -313,6 +313,40 @@ def test_measured_point_weight_filters_the_attention_points_apart_from_the_senso
         make_config(measured_point_weight=-0.1)
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_measured_motion_weight_filters_each_sides_motion_apart_from_its_touch(kind):
+    seq = sequence_batch(b=1, t=6, seed=1)
+    other = sequence_batch(b=1, t=6, seed=2)["observation.state"]
+    motion = torch.tensor([0, 1, 2, 5, 6, 7])  # TOMM-shaped state: per side hand xyz, then force and proximity
+    touch = torch.tensor([3, 4, 8, 9])
+
+    def with_new(entries):
+        state = seq["observation.state"].clone()
+        state[:, 1:, entries] = other[:, 1:, entries]  # other values after step 0
+        return {**seq, "observation.state": state}
+
+    def actions(batch, **weights):
+        torch.manual_seed(0)
+        policy = make_policy(kind, **weights, **FP32)
+        policy.reset()
+        return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(6)])
+
+    # Motion measured, touch (and, following the sensors' weight, the points) the model's own:
+    # later touch readings change nothing, later hand positions do.
+    motion_measured = {"measured_input_weight": 0.0, "measured_motion_weight": 1.0}
+    torch.testing.assert_close(actions(with_new(touch), **motion_measured), actions(seq, **motion_measured), rtol=0, atol=0)
+    assert not torch.allclose(actions(with_new(motion), **motion_measured)[1:], actions(seq, **motion_measured)[1:], atol=1e-6)
+    # The other way round.
+    touch_measured = {"measured_input_weight": 1.0, "measured_motion_weight": 0.0}
+    torch.testing.assert_close(actions(with_new(motion), **touch_measured), actions(seq, **touch_measured), rtol=0, atol=0)
+    assert not torch.allclose(actions(with_new(touch), **touch_measured)[1:], actions(seq, **touch_measured)[1:], atol=1e-6)
+    # Unset, the motion follows measured_input_weight.
+    torch.testing.assert_close(actions(seq, measured_input_weight=0.5),
+                               actions(seq, measured_input_weight=0.5, measured_motion_weight=0.5), rtol=0, atol=0)
+    with pytest.raises(ValueError, match="measured_motion_weight"):
+        make_config(measured_motion_weight=1.5)
+
+
 def test_measured_input_weight_outside_0_1_is_refused():
     with pytest.raises(ValueError, match="measured_input_weight"):
         make_config(measured_input_weight=1.5)

@@ -421,7 +421,7 @@ def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the
     assert reproduce.sarnn_recipe("tomm", budgets[0])["policy.temperature_anneal_from"] == 0.01
 
 
-def test_measured_input_and_point_weights_reach_the_sarnn_evaluations_only_and_are_noted_in_the_table(tmp_path, monkeypatch):
+def test_the_filter_weights_reach_the_sarnn_evaluations_only_and_are_noted_in_the_table(tmp_path, monkeypatch):
     import argparse
 
     from lerobot_hdpl import reproduce
@@ -466,6 +466,18 @@ def test_measured_input_and_point_weights_reach_the_sarnn_evaluations_only_and_a
     assert "`--policy.measured_point_weight=0.3`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
     with pytest.raises(SystemExit, match=r"--measured-point-weight: measured_point_weight must be in \[0, 1\].*got -0.1"):
         reproduce.run(parser.parse_args(["--robot", "airec", "--measured-point-weight", "-0.1"]))
+
+    # So does the motion entries' weight.
+    evaluations.clear()
+    with pytest.raises(Evaluated):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
+                                         "hierarchical_sarnn", "--measured-input-weight", "0.15", "--measured-motion-weight", "1"]))
+    variant = "measured_input_weight_0.15_measured_motion_weight_1.0"
+    assert {(tuple(o.items()), d.relative_to(tmp_path / "airec").parts[0]) for _, o, d in evaluations} == {
+        ((("measured_input_weight", 0.15), ("measured_motion_weight", 1.0)), variant)}
+    assert "`--policy.measured_motion_weight=1.0`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
+    with pytest.raises(SystemExit, match=r"--measured-motion-weight: measured_motion_weight must be in \[0, 1\].*got 2"):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--measured-motion-weight", "2"]))
 
 
 def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):

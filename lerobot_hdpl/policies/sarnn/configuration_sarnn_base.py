@@ -28,7 +28,7 @@ def _halves(n: int, what: str) -> tuple[list[int], list[int]]:
     return list(range(n // 2)), list(range(n // 2, n))
 
 
-FILTER_WEIGHT_FIELDS = ("measured_input_weight", "measured_point_weight")
+FILTER_WEIGHT_FIELDS = ("measured_input_weight", "measured_point_weight", "measured_motion_weight")
 """The input filter's weights: inference settings that `reproduce` and `figures` take as flags."""
 
 
@@ -85,6 +85,7 @@ class SarnnConfigBase(PreTrainedConfig):
         record_trace: Append every `select_action` step's internal states to `policy.trace` (cleared by reset()).
         measured_input_weight: Weight of the measured sensors and attention points in each select_action input; the rest is the model's own prediction of them from the step before (EIPL's input_param, a low-pass filter; 1.0: measured only).
         measured_point_weight: The same weight for the attention points alone (None: measured_input_weight), the sensors keeping measured_input_weight.
+        measured_motion_weight: The same weight for the motion entries of the state alone (each side's first entries, one per command entry: TOMM hand xyz, AIREC joints; None: measured_input_weight), touch and the other sensors keeping measured_input_weight.
 
     Optimizer (Adam, as in the paper; eps as in the reference):
         optimizer_lr: Adam learning rate.
@@ -173,6 +174,10 @@ class SarnnConfigBase(PreTrainedConfig):
     # On AIREC's frozen guarded-close policy the freeze follows the attention points: filtering the
     # sensors alone leaves it, the points alone undo it (docs/investigations.md). Kept apart to tell which.
     measured_point_weight: float | None = None
+    # Filtered, AIREC's joints are mostly the model's own prediction, which knows the mean carry and
+    # not where the hands are: every box went back to one place. Measured joints with filtered touch
+    # put boxes back left of centre too (docs/investigations.md, "The filter split").
+    measured_motion_weight: float | None = None
 
     optimizer_lr: float = 1e-3
     optimizer_betas: tuple[float, float] = (0.9, 0.999)
@@ -197,8 +202,9 @@ class SarnnConfigBase(PreTrainedConfig):
                 f"image_loss_pair_fraction must be in (0, 1]; got {self.image_loss_pair_fraction}"
             )
         check_measured_input_weight(self.measured_input_weight)
-        if self.measured_point_weight is not None:
-            check_measured_input_weight(self.measured_point_weight, "measured_point_weight")
+        for name in ("measured_point_weight", "measured_motion_weight"):
+            if getattr(self, name) is not None:
+                check_measured_input_weight(getattr(self, name), name)
         for name in ("input_noise_std", "state_noise_std"):
             value = getattr(self, name)
             if value is not None and not value >= 0.0:  # also refuses NaN

@@ -457,6 +457,17 @@ class SarnnCore(nn.Module):
         return loss, info
 
     # --- inference: one step ----------------------------------------------------------------------
+    def _filter_side_state(self, side: str, measured: Tensor, predicted: Tensor, weight: float,
+                           motion_weight: float) -> Tensor:
+        """One side's filtered state: its motion entries (the first, one per command entry) mixed at
+        `motion_weight`, the rest at `weight`, each as w x measured + (1 - w) x predicted."""
+        if motion_weight == weight:
+            return weight * measured + (1.0 - weight) * predicted
+        n_motion = len(getattr(self, f"{side}_action_idx"))
+        mix = ((motion_weight, measured[..., :n_motion], predicted[..., :n_motion]),
+               (weight, measured[..., n_motion:], predicted[..., n_motion:]))
+        return torch.cat([w * m + (1.0 - w) * p for w, m, p in mix], dim=-1)
+
     @torch.no_grad()
     def step(
         self,
@@ -467,6 +478,7 @@ class SarnnCore(nn.Module):
         measured_weight: float = 1.0,
         previous: dict[str, Tensor] | None = None,
         measured_point_weight: float | None = None,
+        measured_motion_weight: float | None = None,
     ) -> tuple[Tensor, dict[str, Tensor], dict[str, Tensor]]:
         """One 10 Hz step: images[side] (B, 3, H, W) in [0, 1], state (B, S) in [-1, 1].
 
@@ -474,7 +486,9 @@ class SarnnCore(nn.Module):
         measured state and points with the ones the model predicted for this step (EIPL's
         input_param). EIPL mixes the images themselves; mixing their attention points filters the
         same input without decoding an image every step. `measured_point_weight` (None: the same
-        `measured_weight`) is the points' own weight, the state keeping `measured_weight`.
+        `measured_weight`) is the points' own weight, the state keeping `measured_weight`;
+        `measured_motion_weight` (None: the same) is that of each side's motion entries (its first
+        state entries, one per command entry), the other sensors keeping `measured_weight`.
 
         Returns (action (B, A) in [-1, 1], the recurrent state to carry, the step's trace)."""
         b = state.shape[0]
@@ -482,18 +496,18 @@ class SarnnCore(nn.Module):
             rec_state = self.initial_state(b, state.device)
         enc = {s: self._encode_points(s, images[s].float()) for s in SIDES}
         state01 = to_unit_range(state.float())
-        points_in, state01_in = enc, state01
+        measured = self._split_state(state01)  # an offset command starts where the hand is, not the filtered input
+        points_in, sides = enc, measured
         w_points = measured_weight if measured_point_weight is None else measured_point_weight
+        w_motion = measured_weight if measured_motion_weight is None else measured_motion_weight
         if previous is not None and w_points < 1.0:
             points_in = {s: w_points * enc[s] + (1.0 - w_points) * previous[f"{s}_points_pred"] for s in SIDES}
-        if previous is not None and measured_weight < 1.0:
-            w = measured_weight
-            state01_in = w * state01 + (1.0 - w) * previous["state_pred"]
-        sides = self._split_state(state01_in)
+        if previous is not None and min(measured_weight, w_motion) < 1.0:
+            predicted = self._split_state(previous["state_pred"])
+            sides = {s: self._filter_side_state(s, measured[s], predicted[s], measured_weight, w_motion) for s in SIDES}
         x = {s: torch.cat([points_in[s].flatten(-2), sides[s]], dim=-1) for s in SIDES}
         proj = self.project_inputs(x["left"], x["right"])
         h_l, h_r, new_state, extra = self.recurrent_step(proj, rec_state)
-        measured = self._split_state(state01)  # an offset command starts where the hand is, not the filtered input
         (sl, al, pl), (sr, ar, pr) = (self.heads[s](h, measured[s]) for s, h in (("left", h_l), ("right", h_r)))
         action01 = self._merge_action(al, ar)
         action = from_unit_range(action01)

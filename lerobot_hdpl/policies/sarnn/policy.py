@@ -125,6 +125,7 @@ class SarnnPolicyBase(PreTrainedPolicy):
             measured_weight=self.config.measured_input_weight,
             previous=self.last_step,
             measured_point_weight=self.config.measured_point_weight,
+            measured_motion_weight=self.config.measured_motion_weight,
         )
         if not torch.isfinite(action).all():
             # Never hand a NaN command to a robot: inputs were checked, so the weights are broken.
