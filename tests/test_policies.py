@@ -1,5 +1,7 @@
 """The two SARNN policies: registration, shapes, side split, Eq. 1 / Eq. 2, masking, reset, save/load, bad input."""
 
+import functools
+
 import pytest
 import torch
 from lerobot.configs import PreTrainedConfig
@@ -282,20 +284,23 @@ def test_measured_input_weight_mixes_the_models_own_predictions_into_its_input(k
     assert not torch.allclose(actions(1.0, seq_b)[1:], measured[1:], atol=1e-6)
 
 
+def filtered_actions(kind, batch, **weights):
+    """Six select_action steps of a fresh fp32 policy built with the filter `weights`, seeded alike."""
+    torch.manual_seed(0)
+    policy = make_policy(kind, **weights, **FP32)
+    policy.reset()
+    return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(6)])
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_measured_point_weight_filters_the_attention_points_apart_from_the_sensors(kind):
+    actions = functools.partial(filtered_actions, kind)
     seq = sequence_batch(b=1, t=6, seed=1)
     other = sequence_batch(b=1, t=6, seed=2)
     new_images, new_state = dict(seq), dict(seq)
     for key in ("observation.images.left", "observation.images.right"):
         new_images[key] = torch.cat([seq[key][:, :1], other[key][:, 1:]], dim=1)  # other images after step 0
     new_state["observation.state"] = torch.cat([seq["observation.state"][:, :1], other["observation.state"][:, 1:]], dim=1)
-
-    def actions(batch, **weights):
-        torch.manual_seed(0)
-        policy = make_policy(kind, **weights, **FP32)
-        policy.reset()
-        return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(6)])
 
     # Points from the model's own predictions alone, the sensors measured: later images change nothing,
     # later states do.
@@ -315,6 +320,7 @@ def test_measured_point_weight_filters_the_attention_points_apart_from_the_senso
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_measured_motion_weight_filters_each_sides_motion_apart_from_its_touch(kind):
+    actions = functools.partial(filtered_actions, kind)
     seq = sequence_batch(b=1, t=6, seed=1)
     other = sequence_batch(b=1, t=6, seed=2)["observation.state"]
     motion = torch.tensor([0, 1, 2, 5, 6, 7])  # TOMM-shaped state: per side hand xyz, then force and proximity
@@ -324,12 +330,6 @@ def test_measured_motion_weight_filters_each_sides_motion_apart_from_its_touch(k
         state = seq["observation.state"].clone()
         state[:, 1:, entries] = other[:, 1:, entries]  # other values after step 0
         return {**seq, "observation.state": state}
-
-    def actions(batch, **weights):
-        torch.manual_seed(0)
-        policy = make_policy(kind, **weights, **FP32)
-        policy.reset()
-        return torch.stack([policy.select_action(step_batch(batch, t)) for t in range(6)])
 
     # Motion measured, touch (and, following the sensors' weight, the points) the model's own:
     # later touch readings change nothing, later hand positions do.

@@ -455,29 +455,19 @@ def test_the_filter_weights_reach_the_sarnn_evaluations_only_and_are_noted_in_th
     with pytest.raises(SystemExit, match=r"--measured-input-weight: .*must be in \[0, 1\].*got 1.5"):
         reproduce.run(parser.parse_args(["--robot", "airec", "--measured-input-weight", "1.5"]))
 
-    # The attention points' own weight goes with it, into a folder named by both.
-    evaluations.clear()
-    with pytest.raises(Evaluated):
-        reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
-                                         "hierarchical_sarnn", "--measured-input-weight", "1", "--measured-point-weight", "0.3"]))
-    variant = "measured_input_weight_1.0_measured_point_weight_0.3"
-    assert {(tuple(o.items()), d.relative_to(tmp_path / "airec").parts[0]) for _, o, d in evaluations} == {
-        ((("measured_input_weight", 1.0), ("measured_point_weight", 0.3)), variant)}
-    assert "`--policy.measured_point_weight=0.3`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
-    with pytest.raises(SystemExit, match=r"--measured-point-weight: measured_point_weight must be in \[0, 1\].*got -0.1"):
-        reproduce.run(parser.parse_args(["--robot", "airec", "--measured-point-weight", "-0.1"]))
-
-    # So does the motion entries' weight.
-    evaluations.clear()
-    with pytest.raises(Evaluated):
-        reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
-                                         "hierarchical_sarnn", "--measured-input-weight", "0.15", "--measured-motion-weight", "1"]))
-    variant = "measured_input_weight_0.15_measured_motion_weight_1.0"
-    assert {(tuple(o.items()), d.relative_to(tmp_path / "airec").parts[0]) for _, o, d in evaluations} == {
-        ((("measured_input_weight", 0.15), ("measured_motion_weight", 1.0)), variant)}
-    assert "`--policy.measured_motion_weight=1.0`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
-    with pytest.raises(SystemExit, match=r"--measured-motion-weight: measured_motion_weight must be in \[0, 1\].*got 2"):
-        reproduce.run(parser.parse_args(["--robot", "airec", "--measured-motion-weight", "2"]))
+    # The attention points' and the motion entries' own weights go with it, into a folder named by both.
+    for field, weight, bad in (("measured_point_weight", 0.3, -0.1), ("measured_motion_weight", 1.0, 2.0)):
+        flag = "--" + field.replace("_", "-")
+        evaluations.clear()
+        with pytest.raises(Evaluated):
+            reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
+                                             "hierarchical_sarnn", "--measured-input-weight", "0.15", flag, str(weight)]))
+        variant = f"measured_input_weight_0.15_{field}_{weight}"
+        assert {(tuple(o.items()), d.relative_to(tmp_path / "airec").parts[0]) for _, o, d in evaluations} == {
+            ((("measured_input_weight", 0.15), (field, weight)), variant)}
+        assert f"`--policy.{field}={weight}`" in (tmp_path / "airec" / variant / "table2_airec.md").read_text()
+        with pytest.raises(SystemExit, match=rf"{flag}: {field} must be in \[0, 1\].*got {bad}"):
+            reproduce.run(parser.parse_args(["--robot", "airec", flag, str(bad)]))
 
 
 def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):
