@@ -5,7 +5,8 @@
 Measured on the TOMM shapes (two 64x64 images, state 10, action 6), untrained weights (latency
 does not depend on the values):
 - `hierarchical_sarnn` / `single_sarnn` `select_action` with `inference_bf16` on and off (policy only,
-  and with LeRobot's pre/post processors around it);
+  and with LeRobot's pre/post processors around it), and the hierarchical one with the input filter split
+  (touch and points filtered, motion measured: AIREC's best setting);
 - the per-step reference: the same hierarchical model run the way the reference SARNN runs it at
   inference, both encoders, LSTMs, heads and the image decoder every step, fp32, NCHW;
 - LeRobot ACT (resnet18, chunk 100, default config, no pretrained download) predicting one chunk;
@@ -144,6 +145,15 @@ def main() -> None:
                     _time_episode(policy.select_action, frames, args.warmup),
                 )
                 policy.config.predict_images_at_inference = False
+
+    # The input filter mixes each input with the step before's prediction; AIREC's best setting
+    # filters touch and points but not the joints, which splits each side's state in two.
+    filtered = make_policy("hierarchical_sarnn", inference_bf16=False, measured_input_weight=0.15,
+                           measured_motion_weight=1.0, measured_point_weight=0.5)
+    filtered.eval()
+    filtered.reset()
+    record("hierarchical_sarnn select_action fp32, filter split", _time_episode(filtered.select_action, frames, args.warmup),
+           "sensors 0.15, motion 1, points 0.5")
 
     ref_policy = make_policy("hierarchical_sarnn", inference_bf16=False)
     ref_policy.eval()
