@@ -92,6 +92,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="train both SARNN policies on a mix of the measured state and their own prediction of it "
                              "from the step before, this share their own (default 0: teacher forcing, as the reference); "
                              "a folder trained otherwise is refused")
+    parser.add_argument("--state-feedback-motion-weight", type=float, default=None,
+                        help="with --state-feedback-weight: that share for each side's motion entries alone (its first "
+                             "state entries: TOMM's hand xyz, AIREC's joints), touch keeping --state-feedback-weight; 0 "
+                             "trains on measured joints and fed-back touch, as --measured-motion-weight 1 evaluates "
+                             "(default: --state-feedback-weight); a folder trained otherwise is refused")
     parser.add_argument("--action-offset-from-state", action="store_true", default=None,
                         help="train both SARNN policies to read their commands out as offsets from the measured hand "
                              "or joints (`--policy.action_offset_from_state=true`; default: the command itself, as the "

@@ -466,9 +466,9 @@ def test_state_noise_can_differ_from_the_image_noise():
         seen = {}
         rollout = policy.model.rollout
 
-        def spy(noisy_images, noisy_state, *rest):
+        def spy(noisy_images, noisy_state, *rest, **kwargs):
             seen["images"], seen["state"] = noisy_images["left"], noisy_state
-            return rollout(noisy_images, noisy_state, *rest)
+            return rollout(noisy_images, noisy_state, *rest, **kwargs)
 
         policy.model.rollout = spy
         torch.manual_seed(0)
@@ -530,6 +530,44 @@ def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_ste
     assert state_head_grad(0.0) == 0.0 and state_head_grad(feedback) > 0.0
 
 
+@pytest.mark.parametrize("kind", KINDS)
+def test_state_feedback_motion_weight_keeps_each_sides_motion_measured_and_feeds_back_its_touch(kind):
+    torch.manual_seed(0)
+    core = make_policy(kind, **FP32).model
+    state_dim = core.config.input_features["observation.state"].shape[0]
+    b, t = 2, 4
+    images = {s: torch.rand(b, t, 3, 64, 64) for s in ("left", "right")}
+    state01 = torch.rand(b, t, state_dim)
+    seen = []
+    project = core.project_inputs
+
+    def spy(x_left, x_right):
+        seen.append((x_left, x_right))
+        return project(x_left, x_right)
+
+    core.project_inputs = spy
+    feedback = 0.85
+    roll = core.rollout(images, state01, state_feedback=feedback, state_feedback_motion=0.0)
+    assert len(seen) == t  # touch fed back: projected step by step, though the motion is teacher-forced
+    measured = core._split_state(state01)
+    n_pt = 2 * core.k
+    for side, idx in (("left", 0), ("right", 1)):
+        n_motion = len(getattr(core, f"{side}_action_idx"))
+        assert 0 < n_motion < measured[side].shape[-1]  # the split needs motion and touch on each side
+        for step, xs in enumerate(seen):
+            motion, touch = xs[idx][:, n_pt:n_pt + n_motion], xs[idx][:, n_pt + n_motion:]
+            torch.testing.assert_close(motion, measured[side][:, step, :n_motion])
+            expected = measured[side][:, step, n_motion:]
+            if step > 0:
+                expected = (1 - feedback) * expected + feedback * roll["outs"][side][0][:, step - 1, n_motion:]
+            torch.testing.assert_close(touch, expected)
+
+    # Both at 0 is teacher forcing, whatever state_feedback says alone: one projection for all steps.
+    seen.clear()
+    core.rollout(images, state01, state_feedback=0.0, state_feedback_motion=0.0)
+    assert len(seen) == 1
+
+
 def test_state_feedback_is_training_only_and_checked():
     batch = sequence_batch(b=2, t=5)
     teacher = make_policy(**FP32, input_noise_std=0.0)
@@ -541,8 +579,9 @@ def test_state_feedback_is_training_only_and_checked():
         teacher.eval(), fed.eval()  # evaluation scores the model as select_action runs it: measured states
         assert fed.forward(batch)[0] == pytest.approx(teacher.forward(batch)[0].item(), rel=1e-6)
     for bad in (-0.1, 1.5, float("nan")):
-        with pytest.raises(ValueError, match="state_feedback_weight"):
-            make_config(state_feedback_weight=bad)
+        for name in ("state_feedback_weight", "state_feedback_motion_weight"):
+            with pytest.raises(ValueError, match=name):
+                make_config(**{name: bad})
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -382,6 +382,7 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     reproduce.run(parser.parse_args(["--robot", "tomm", "--state-feedback-weight", "0.5"]))
     assert "--policy.state_feedback_weight=0.5" in reproduce.train_arguments("tomm", budgets[3])
     assert reproduce.sarnn_recipe("tomm", budgets[3])["policy.state_feedback_weight"] == 0.5
+    assert not any("state_feedback_motion_weight" in flag for flag in default_flags + reproduce.train_arguments("tomm", budgets[3]))
     # Commands read out as offsets from the measured state: off by default (written out), on when asked.
     assert "--policy.action_offset_from_state=false" in default_flags
     reproduce.run(parser.parse_args(["--robot", "tomm", "--action-offset-from-state"]))
@@ -392,14 +393,21 @@ def test_training_input_noise_and_temperature_reach_lerobot_train_from_the_comma
     reproduce.run(parser.parse_args(["--robot", "tomm", "--action-offset-from-state", "--action-offset-entries", "1"]))
     assert "--policy.action_offset_entries=[1]" in reproduce.train_arguments("tomm", budgets[5])
     assert reproduce.sarnn_recipe("tomm", budgets[5])["policy.action_offset_entries"] == [1]
+    # Touch fed back, the joints teacher-forced: the motion entries' own share, passed only when asked.
+    reproduce.run(parser.parse_args(["--robot", "airec", "--state-feedback-weight", "0.85",
+                                     "--state-feedback-motion-weight", "0"]))
+    split_flags = reproduce.train_arguments("airec", budgets[6])
+    assert "--policy.state_feedback_weight=0.85" in split_flags and "--policy.state_feedback_motion_weight=0.0" in split_flags
+    assert reproduce.sarnn_recipe("airec", budgets[6])["policy.state_feedback_motion_weight"] == 0.0
     # Settings the policy config refuses stop the command before it records or trains anything.
     for flags, message in ((["--state-feedback-weight", "1.5"], r"state_feedback_weight must be in \[0, 1\].*1.5"),
+                           (["--state-feedback-motion-weight", "-1"], r"state_feedback_motion_weight must be in \[0, 1\]"),
                            (["--state-noise-std", "nan"], r"state_noise_std must be >= 0"),
                            (["--temperature", "0"], r"temperature must be > 0"),
                            (["--action-offset-entries", "1"], r"action_offset_entries=\[1\].*action_offset_from_state is off")):
         with pytest.raises(SystemExit, match=message):
             reproduce.run(parser.parse_args(["--robot", "tomm", *flags]))
-    assert len(budgets) == 6
+    assert len(budgets) == 7
 
 
 def test_a_temperature_anneal_reaches_lerobot_train_with_its_steps_and_marks_the_recipe(monkeypatch):

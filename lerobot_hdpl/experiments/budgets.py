@@ -33,6 +33,8 @@ class Budget:
     """Std of the training noise on the SARNN states alone (None: the policies' default, `input_noise_std`)."""
     state_feedback_weight: float | None = None
     """Share of the SARNN's own predicted state in its training state input (None: the policies' default, 0: teacher forcing)."""
+    state_feedback_motion_weight: float | None = None
+    """That share for each side's motion entries alone (None: the policies' default, `state_feedback_weight`)."""
     temperature: float | None = None
     """Spatial-softmax temperature of both SARNN policies (None: the policies' default, the reference's 1e-4)."""
     temperature_anneal_from: float | None = None
@@ -51,8 +53,8 @@ class Budget:
 
 # Budget fields that override a SARNN config field of the same name when set (None: the config's default).
 SARNN_FIELD_OVERRIDES = (
-    "input_noise_std", "state_noise_std", "state_feedback_weight", "temperature", "temperature_anneal_from",
-    "action_offset_from_state", "action_offset_entries",
+    "input_noise_std", "state_noise_std", "state_feedback_weight", "state_feedback_motion_weight", "temperature",
+    "temperature_anneal_from", "action_offset_from_state", "action_offset_entries",
 )
 
 # The paper trains 1000 epochs at the reference's Adam learning rate 1e-3; on a 2-core CPU that is

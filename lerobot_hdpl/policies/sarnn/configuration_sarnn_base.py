@@ -71,6 +71,7 @@ class SarnnConfigBase(PreTrainedConfig):
         input_noise_std: Std of the Gaussian noise added in training to the images and states (fraction of the [0, 1] range).
         state_noise_std: Std of the training noise on the states alone, in the same units (None: input_noise_std, the reference's one noise for both).
         state_feedback_weight: Share of the model's own predicted state in the state input of each training step after the first, the rest the (noised) measured one, gradients through both (0: teacher forcing, the reference); select_action always reads the measured state.
+        state_feedback_motion_weight: That share for each side's motion entries alone (its first state entries, one per command entry), touch and the other sensors keeping state_feedback_weight (None: state_feedback_weight).
 
     Training windows:
         sequence_length: Frames per training sequence; the episode length (TOMM 180, AIREC 151) gives the paper's full BPTT.
@@ -155,6 +156,10 @@ class SarnnConfigBase(PreTrainedConfig):
     # training loss sees that drift (scheduled sampling, Bengio et al. 2015, as a fixed mix). At 0.5
     # on TOMM (blind points, seed 1000) the pull back stayed and the arms stayed home closed loop.
     state_feedback_weight: float = 0.0
+    # At inference AIREC's best filter measures the joints and keeps touch 85% predicted (the split,
+    # `measured_motion_weight`); teacher-forced, the model only ever read touch measured. Feeding
+    # back touch alone at 1 - its inference weight trains it on the input it will be given.
+    state_feedback_motion_weight: float | None = None
 
     sequence_length: int = 180
     start_at_episode_start: bool = True
@@ -209,10 +214,10 @@ class SarnnConfigBase(PreTrainedConfig):
             value = getattr(self, name)
             if value is not None and not value >= 0.0:  # also refuses NaN
                 raise ValueError(f"{name} must be >= 0 (a noise std); got {value}")
-        if not 0.0 <= self.state_feedback_weight <= 1.0:  # also refuses NaN
-            raise ValueError(
-                f"state_feedback_weight must be in [0, 1] (a mix of measured and predicted states); got {self.state_feedback_weight}"
-            )
+        for name in ("state_feedback_weight", "state_feedback_motion_weight"):
+            value = getattr(self, name)
+            if value is not None and not 0.0 <= value <= 1.0:  # also refuses NaN
+                raise ValueError(f"{name} must be in [0, 1] (a mix of measured and predicted states); got {value}")
         if self.action_offset_entries is not None:
             entries = list(self.action_offset_entries)
             if not self.action_offset_from_state:

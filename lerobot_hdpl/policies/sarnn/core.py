@@ -320,9 +320,21 @@ class SarnnCore(nn.Module):
             outs.append(checkpoint(fn, *part, use_reentrant=False) if ckpt else fn(*part))
         return torch.stack(outs).sum() if reduce_sum else torch.cat(outs)
 
+    def _filter_side_state(self, side: str, measured: Tensor, predicted: Tensor, weight: float,
+                           motion_weight: float) -> Tensor:
+        """One side's filtered state: its motion entries (the first, one per command entry) mixed at
+        `motion_weight`, the rest at `weight`, each as w x measured + (1 - w) x predicted: the input
+        filter of `step`, and in training the state feedback of `rollout`."""
+        if motion_weight == weight:
+            return weight * measured + (1.0 - weight) * predicted
+        n_motion = len(getattr(self, f"{side}_action_idx"))
+        mix = ((motion_weight, measured[..., :n_motion], predicted[..., :n_motion]),
+               (weight, measured[..., n_motion:], predicted[..., n_motion:]))
+        return torch.cat([w * m + (1.0 - w) * p for w, m, p in mix], dim=-1)
+
     # --- training: whole sequences ---------------------------------------------------------------
     def rollout(self, images: dict[str, Tensor], state01: Tensor, state_feedback: float = 0.0,
-                measured_state01: Tensor | None = None) -> dict:
+                measured_state01: Tensor | None = None, state_feedback_motion: float | None = None) -> dict:
         """Run a sequence from the zero state: images[side] (B, T, 3, H, W), state01 (B, T, S) in [0, 1].
 
         `measured_state01` (default `state01`) is the state the commands are offsets from, with the
@@ -331,7 +343,8 @@ class SarnnCore(nn.Module):
 
         With `state_feedback` f > 0, the state each step after the first reads is (1 - f) times
         `state01` plus f times the state the model predicted for it at the step before, gradients
-        through both (see the config's `state_feedback_weight`).
+        through both (see the config's `state_feedback_weight`). `state_feedback_motion` (None: f) is
+        that share for each side's motion entries, as `measured_motion_weight` is at inference.
 
         Returns {"points": {side: encoded points (B, T, k, 2)}, "outs": {side: (next state, action,
         next points) each (B, T, ...)}, "hidden": {side: (B, T, hidden)}}. Encoders run on all frames at
@@ -343,26 +356,28 @@ class SarnnCore(nn.Module):
             s: self._chunked(lambda x, s=s: self._encode_points(s, x), flat[s]).reshape(b, t, self.k, 2)
             for s in SIDES
         }
+        fed_motion = state_feedback if state_feedback_motion is None else state_feedback_motion
+        teacher_forced = state_feedback == 0.0 and fed_motion == 0.0
         with self._no_autocast(device):
             state_sides = self._split_state(state01)
             st = self.initial_state(b, device)
-            if state_feedback == 0.0:  # teacher forcing: no input depends on an output, project every step at once
+            if teacher_forced:  # teacher forcing: no input depends on an output, project every step at once
                 x = {s: torch.cat([enc_points[s].flatten(-2), state_sides[s]], dim=-1) for s in SIDES}
                 proj = self.project_inputs(x["left"], x["right"])
             hs = {s: [] for s in SIDES}
             predicted = None
             for step in range(t):
-                if state_feedback == 0.0:
+                if teacher_forced:
                     proj_t = {k: v[:, step] for k, v in proj.items()}
                 else:  # step t + 1's input needs step t's predicted state: project step by step
                     side_state = {s: state_sides[s][:, step] for s in SIDES}
                     if predicted is not None:
-                        side_state = {s: (1.0 - state_feedback) * side_state[s] + state_feedback * predicted[s]
-                                      for s in SIDES}
+                        side_state = {s: self._filter_side_state(s, side_state[s], predicted[s], 1.0 - state_feedback,
+                                                                 1.0 - fed_motion) for s in SIDES}
                     x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
                     proj_t = self.project_inputs(x["left"], x["right"])
                 h_l, h_r, st, _ = self.recurrent_step(proj_t, st)
-                if state_feedback != 0.0:
+                if not teacher_forced:
                     predicted = {"left": self.heads["left"].next_state(h_l), "right": self.heads["right"].next_state(h_r)}
                 hs["left"].append(h_l)
                 hs["right"].append(h_r)
@@ -402,7 +417,11 @@ class SarnnCore(nn.Module):
                 s: torch.randn_like(x).mul_(cfg.input_noise_std).add_(x) for s, x in clean.items()
             }
 
-        roll = self.rollout(noisy_images, noisy_state, cfg.state_feedback_weight if self.training else 0.0, state01)
+        if self.training:
+            feedback, feedback_motion = cfg.state_feedback_weight, cfg.state_feedback_motion_weight
+        else:  # evaluation scores the model as select_action runs it: on measured states
+            feedback, feedback_motion = 0.0, None
+        roll = self.rollout(noisy_images, noisy_state, feedback, state01, state_feedback_motion=feedback_motion)
         enc_points, outs = roll["points"], roll["outs"]
 
         with self._no_autocast(device):
@@ -457,17 +476,6 @@ class SarnnCore(nn.Module):
         return loss, info
 
     # --- inference: one step ----------------------------------------------------------------------
-    def _filter_side_state(self, side: str, measured: Tensor, predicted: Tensor, weight: float,
-                           motion_weight: float) -> Tensor:
-        """One side's filtered state: its motion entries (the first, one per command entry) mixed at
-        `motion_weight`, the rest at `weight`, each as w x measured + (1 - w) x predicted."""
-        if motion_weight == weight:
-            return weight * measured + (1.0 - weight) * predicted
-        n_motion = len(getattr(self, f"{side}_action_idx"))
-        mix = ((motion_weight, measured[..., :n_motion], predicted[..., :n_motion]),
-               (weight, measured[..., n_motion:], predicted[..., n_motion:]))
-        return torch.cat([w * m + (1.0 - w) * p for w, m, p in mix], dim=-1)
-
     @torch.no_grad()
     def step(
         self,
