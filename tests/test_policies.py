@@ -490,14 +490,14 @@ def test_state_noise_can_differ_from_the_image_noise():
             make_config(**{name: float("nan")})
 
 
-@pytest.mark.parametrize("kind", KINDS)
-def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_step_before(kind):
+def spied_rollout(kind, **rollout_kwargs):
+    """A fresh fp32 core's rollout of 4 random steps (batch 2) with the inputs each projection saw:
+    (core, measured state split by side, the rollout, [(x_left, x_right) per projection], (images, state01))."""
     torch.manual_seed(0)
     core = make_policy(kind, **FP32).model
     state_dim = core.config.input_features["observation.state"].shape[0]
-    b, t = 2, 4
-    images = {s: torch.rand(b, t, 3, 64, 64) for s in ("left", "right")}
-    state01 = torch.rand(b, t, state_dim)
+    images = {s: torch.rand(2, 4, 3, 64, 64) for s in ("left", "right")}
+    state01 = torch.rand(2, 4, state_dim)
     seen = []
     project = core.project_inputs
 
@@ -506,10 +506,16 @@ def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_ste
         return project(x_left, x_right)
 
     core.project_inputs = spy
-    feedback = 0.25
-    roll = core.rollout(images, state01, state_feedback=feedback)
+    roll = core.rollout(images, state01, **rollout_kwargs)
+    core.project_inputs = project
+    return core, core._split_state(state01), roll, seen, (images, state01)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_step_before(kind):
+    feedback, t = 0.25, 4
+    core, measured, roll, seen, (images, state01) = spied_rollout(kind, state_feedback=feedback)
     assert len(seen) == t  # one projection per step: each step's input needs the step before's output
-    measured = core._split_state(state01)
     n_pt = 2 * core.k
     for step, (x_left, x_right) in enumerate(seen):
         for side, x in (("left", x_left), ("right", x_right)):
@@ -532,24 +538,9 @@ def test_state_feedback_feeds_each_step_the_state_its_model_predicted_at_the_ste
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_state_feedback_motion_weight_keeps_each_sides_motion_measured_and_feeds_back_its_touch(kind):
-    torch.manual_seed(0)
-    core = make_policy(kind, **FP32).model
-    state_dim = core.config.input_features["observation.state"].shape[0]
-    b, t = 2, 4
-    images = {s: torch.rand(b, t, 3, 64, 64) for s in ("left", "right")}
-    state01 = torch.rand(b, t, state_dim)
-    seen = []
-    project = core.project_inputs
-
-    def spy(x_left, x_right):
-        seen.append((x_left, x_right))
-        return project(x_left, x_right)
-
-    core.project_inputs = spy
-    feedback = 0.85
-    roll = core.rollout(images, state01, state_feedback=feedback, state_feedback_motion=0.0)
+    feedback, t = 0.85, 4
+    core, measured, roll, seen, _ = spied_rollout(kind, state_feedback=feedback, state_feedback_motion=0.0)
     assert len(seen) == t  # touch fed back: projected step by step, though the motion is teacher-forced
-    measured = core._split_state(state01)
     n_pt = 2 * core.k
     for side, idx in (("left", 0), ("right", 1)):
         n_motion = len(getattr(core, f"{side}_action_idx"))
@@ -562,10 +553,8 @@ def test_state_feedback_motion_weight_keeps_each_sides_motion_measured_and_feeds
                 expected = (1 - feedback) * expected + feedback * roll["outs"][side][0][:, step - 1, n_motion:]
             torch.testing.assert_close(touch, expected)
 
-    # Both at 0 is teacher forcing, whatever state_feedback says alone: one projection for all steps.
-    seen.clear()
-    core.rollout(images, state01, state_feedback=0.0, state_feedback_motion=0.0)
-    assert len(seen) == 1
+    # Both at 0 is teacher forcing: one projection for all steps.
+    assert len(spied_rollout(kind, state_feedback=0.0, state_feedback_motion=0.0)[3]) == 1
 
 
 def test_state_feedback_is_training_only_and_checked():
