@@ -93,7 +93,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "from the step before, this share their own (default 0: teacher forcing, as the reference); "
                              "a folder trained otherwise is refused")
     parser.add_argument("--state-feedback-motion-weight", type=float, default=None,
-                        help="with --state-feedback-weight: that share for each side's motion entries alone (its first "
+                        help="the --state-feedback-weight share for each side's motion entries alone (its first "
                              "state entries: TOMM's hand xyz, AIREC's joints), touch keeping --state-feedback-weight; 0 "
                              "trains on measured joints and fed-back touch, as --measured-motion-weight 1 evaluates "
                              "(default: --state-feedback-weight); a folder trained otherwise is refused")

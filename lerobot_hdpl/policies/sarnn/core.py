@@ -358,6 +358,7 @@ class SarnnCore(nn.Module):
         }
         fed_motion = state_feedback if state_feedback_motion is None else state_feedback_motion
         teacher_forced = state_feedback == 0.0 and fed_motion == 0.0
+        measured_share, measured_motion_share = 1.0 - state_feedback, 1.0 - fed_motion  # the filter's weights
         with self._no_autocast(device):
             state_sides = self._split_state(state01)
             st = self.initial_state(b, device)
@@ -372,8 +373,8 @@ class SarnnCore(nn.Module):
                 else:  # step t + 1's input needs step t's predicted state: project step by step
                     side_state = {s: state_sides[s][:, step] for s in SIDES}
                     if predicted is not None:
-                        side_state = {s: self._filter_side_state(s, side_state[s], predicted[s], 1.0 - state_feedback,
-                                                                 1.0 - fed_motion) for s in SIDES}
+                        side_state = {s: self._filter_side_state(s, side_state[s], predicted[s], measured_share,
+                                                                 measured_motion_share) for s in SIDES}
                     x = {s: torch.cat([enc_points[s][:, step].flatten(-2), side_state[s]], dim=-1) for s in SIDES}
                     proj_t = self.project_inputs(x["left"], x["right"])
                 h_l, h_r, st, _ = self.recurrent_step(proj_t, st)
