@@ -663,3 +663,34 @@ def test_position_jitter_places_the_box_within_it_around_its_mark():
 def test_a_bad_position_jitter_is_refused_by_name(jitter, match):
     with pytest.raises(ValueError, match=f"position_jitter_m.*{match}"):
         TommBoxLiftEnv(task="box_22cm", position_jitter_m=jitter, render_mode=None)
+
+
+def test_the_expert_rollout_cli_builds_the_demonstrator_collect_would_record(monkeypatch, capsys):
+    """`python -m lerobot_hdpl.envs.rollout` takes collect's demonstrator flags: a recipe's settings
+    reach the env in metres, and a flag the robot's demonstrator has not is refused by name."""
+    from collections import Counter
+
+    from lerobot_hdpl.envs import rollout
+
+    seen = {}
+
+    def fake_outcomes(env, seeds, jitter_std=0.0, command_noise=0.0):
+        base = env.unwrapped
+        seen.update(squeeze=base.squeeze_depth_m, jitter=base.position_jitter_m, guarded=base.guarded_close,
+                    eased=base.ease_grip, noise=command_noise, seeds=list(seeds))
+        return Counter(success=2, fall=1)
+
+    monkeypatch.setattr(rollout, "expert_outcomes", fake_outcomes)
+    rollout.main(["--robot", "airec", "--task", "cardboard", "--seeds", "3", "--guarded-close", "--ease-grip",
+                  "--squeeze-depth-mm", "30", "40", "--placement-jitter-mm", "15", "--command-noise", "0.01"])
+    assert seen["squeeze"] == pytest.approx((0.03, 0.04)) and seen["jitter"] == pytest.approx(0.015)
+    assert seen["guarded"] and seen["eased"] and seen["noise"] == 0.01 and seen["seeds"] == [0, 1, 2]
+    assert "success 2, fall 1, fail 0; success 67%" in capsys.readouterr().out
+
+    with pytest.raises(SystemExit):
+        rollout.main(["--robot", "airec", "--guarded-close", "--squeeze-by-force"])
+    error = capsys.readouterr().err
+    assert "squeeze_by_force" in error and "TOMM's only" in error
+    with pytest.raises(SystemExit):
+        rollout.main(["--robot", "tomm", "--squeeze-depth-mm", "40", "30"])
+    assert "--squeeze-depth-mm" in capsys.readouterr().err

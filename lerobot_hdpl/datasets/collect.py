@@ -266,6 +266,21 @@ def demonstration_flags(options: dict[str, object]) -> list[str]:
     return flags
 
 
+def demonstrator_env_kwargs(options: dict[str, object]) -> dict[str, object]:
+    """The demonstrator's part of the `options` (`demonstration_options`, or any mapping with those names) as the sim env and its robot
+    config take them, lengths in metres: what collect records with and `python -m lerobot_hdpl.envs.rollout`
+    checks. `--command-noise` is sent beside the plan, not part of it, and `--demos-per-condition` is the
+    protocol's, so neither is here; a ValueError naming `--squeeze-depth-mm` for a range the env refuses."""
+    return dict(ease_grip=bool(options["ease_grip"]),
+                eased_grip_depth_m=metres(options["eased_grip_depth_mm"]),
+                guarded_close=bool(options["guarded_close"]),
+                close_hesitation_steps=options["close_hesitation_steps"],
+                squeeze_by_force=bool(options["squeeze_by_force"]),
+                squeeze_overpress_m=metres(options["squeeze_overpress_mm"]),
+                position_jitter_m=metres(options["placement_jitter_mm"]),
+                squeeze_depth_m=squeeze_depth_m(options["squeeze_depth_mm"]))
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", choices=sorted(PROTOCOLS), required=True, help="which robot's protocol")
     parser.add_argument("--root", required=True, help="dataset folder (created; resumed if it holds this protocol)")
@@ -576,7 +591,8 @@ def collect(args) -> int:
         check_command_noise_std(args.command_noise)  # before the sim starts: nothing is created
     except ValueError:
         raise CollectError(f"--command-noise must be a finite number >= 0, got {args.command_noise}") from None
-    # converted once; the sim gets it only when asked (it refuses a depth without --ease-grip)
+    # checked by flag name before the sim starts; the sim gets it through demonstrator_env_kwargs,
+    # None unless asked (it refuses a depth without --ease-grip)
     asked_eased_grip_depth_m = metres(args.eased_grip_depth_mm)
     if asked_eased_grip_depth_m is not None:
         if not args.ease_grip:
@@ -618,7 +634,7 @@ def collect(args) -> int:
         except ValueError as exc:
             raise CollectError(f"--placement-jitter-mm: {exc}") from None
     try:
-        asked_squeeze_depth_m = squeeze_depth_m(args.squeeze_depth_mm)
+        squeeze_depth_m(args.squeeze_depth_mm)
     except ValueError as exc:
         raise CollectError(str(exc)) from None
     if args.checkpoint_every < 1:
@@ -631,14 +647,7 @@ def collect(args) -> int:
     robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
-                                                  ease_grip=args.ease_grip,
-                                                  eased_grip_depth_m=asked_eased_grip_depth_m,
-                                                  guarded_close=args.guarded_close,
-                                                  close_hesitation_steps=args.close_hesitation_steps,
-                                                  squeeze_by_force=args.squeeze_by_force,
-                                                  squeeze_overpress_m=asked_overpress_m,
-                                                  position_jitter_m=asked_jitter_m,
-                                                  squeeze_depth_m=asked_squeeze_depth_m))
+                                                  **demonstrator_env_kwargs(demonstration_options(args))))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()

@@ -75,9 +75,14 @@ def expert_outcomes(env: gym.Env, seeds: range | list[int], jitter_std: float = 
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m lerobot_hdpl.envs.rollout --robot tomm --task box_22cm --seeds 20`: expert outcomes."""
+    """`python -m lerobot_hdpl.envs.rollout --robot tomm --task box_22cm --seeds 20`: expert outcomes.
+
+    Takes `lerobot-hdpl collect`'s demonstrator flags (`--guarded-close`, `--squeeze-depth-mm`,
+    `--placement-jitter-mm`, ...), so a recipe's demonstrator is checked as it records."""
     import argparse
 
+    # collect's table of demonstrator flags is the one home of their names, helps and defaults
+    from lerobot_hdpl.datasets.collect import DEMONSTRATION_FLAGS, demonstrator_env_kwargs
     from lerobot_hdpl.envs.registry import ENVS, conditions
 
     parser = argparse.ArgumentParser(description="Outcome counts of the scripted expert per condition set.")
@@ -87,26 +92,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jitter-std", type=float, default=0.0,
                         help="std of independent Gaussian noise added to every expert command, step by step: jitter "
                              "such as a learned policy's (m for TOMM, rad for AIREC)")
-    parser.add_argument("--command-noise", type=float, default=0.0,
-                        help="std of the slowly wandering offset (expert.CommandNoise) added to every expert command: "
-                             "what `lerobot-hdpl collect --command-noise` sends for DART")
-    parser.add_argument("--guarded-close", action="store_true",
-                        help="TOMM: the demonstrator closes each hand by touch from a fixed pre-grasp pose "
-                             "(`lerobot-hdpl collect --guarded-close`)")
-    parser.add_argument("--squeeze-by-force", action="store_true",
-                        help="with --guarded-close: each hand squeezes to a felt palm force "
-                             "(`lerobot-hdpl collect --squeeze-by-force`)")
-    parser.add_argument("--squeeze-overpress-mm", type=float, default=0.0,
-                        help="with --squeeze-by-force: push both hands up to this far past their squeeze a few steps "
-                             "at a time, in the command sent only (`lerobot-hdpl collect --squeeze-overpress-mm`)")
-    parser.add_argument("--ease-grip", action="store_true",
-                        help="the demonstrator relaxes its squeeze before letting go (`lerobot-hdpl collect --ease-grip`)")
+    for flag, keywords in DEMONSTRATION_FLAGS.items():
+        if flag != "--demos-per-condition":  # the protocol's episode count; here --seeds says how many
+            parser.add_argument(flag, **keywords)
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
+    try:
+        settings = demonstrator_env_kwargs(vars(args))
+    except ValueError as exc:
+        parser.error(str(exc))
     tasks = args.task or [t for t in cls.robot_cls.conditions if t != "taught"]
     for task in tasks:
-        env = cls(task=task, guarded_close=args.guarded_close, ease_grip=args.ease_grip,
-                  squeeze_by_force=args.squeeze_by_force, squeeze_overpress_m=args.squeeze_overpress_mm / 1000.0)
+        try:
+            env = cls(task=task, **settings)
+        except ValueError as exc:  # a setting the robot's demonstrator has not, or a value the env refuses
+            parser.error(str(exc))
         counts = expert_outcomes(env, range(args.seeds), jitter_std=args.jitter_std,
                                  command_noise=args.command_noise)
         env.close()
@@ -115,7 +115,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.robot} {task:12s} ({len(conditions(args.robot, task))} conditions, {n} seeds): {names}; "
               f"success {100.0 * counts.get('success', 0) / n:.0f}%")
     return 0
-
 
 if __name__ == "__main__":
     import lerobot_hdpl  # noqa: F401  (headless GL choice before mujoco renders)
