@@ -267,10 +267,11 @@ def demonstration_flags(options: dict[str, object]) -> list[str]:
 
 
 def demonstrator_env_kwargs(options: dict[str, object]) -> dict[str, object]:
-    """The demonstrator's part of the `options` (`demonstration_options`, or any mapping with those names) as the sim env and its robot
-    config take them, lengths in metres: what collect records with and `python -m lerobot_hdpl.envs.rollout`
-    checks. `--command-noise` is sent beside the plan, not part of it, and `--demos-per-condition` is the
-    protocol's, so neither is here; a ValueError naming `--squeeze-depth-mm` for a range the env refuses."""
+    """The demonstrator's part of the `options` (`demonstration_options`, or any mapping with those
+    names) as the sim env and its robot config take them, lengths in metres: what collect records
+    with and `python -m lerobot_hdpl.envs.rollout` checks. `--command-noise` is sent beside the plan,
+    not part of it, and `--demos-per-condition` is the protocol's, so neither is here; a ValueError
+    naming `--squeeze-depth-mm` for a range the env refuses."""
     return dict(ease_grip=bool(options["ease_grip"]),
                 eased_grip_depth_m=metres(options["eased_grip_depth_mm"]),
                 guarded_close=bool(options["guarded_close"]),

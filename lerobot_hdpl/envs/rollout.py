@@ -116,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
               f"success {100.0 * counts.get('success', 0) / n:.0f}%")
     return 0
 
+
 if __name__ == "__main__":
     import lerobot_hdpl  # noqa: F401  (headless GL choice before mujoco renders)
 
