@@ -634,8 +634,8 @@ def collect(args) -> int:
             checked_position_jitter(asked_jitter_m)
         except ValueError as exc:
             raise CollectError(f"--placement-jitter-mm: {exc}") from None
-    try:
-        squeeze_depth_m(args.squeeze_depth_mm)
+    try:  # the sim's settings, once; a bad --squeeze-depth-mm is refused here by name
+        demonstrator = demonstrator_env_kwargs(demonstration_options(args))
     except ValueError as exc:
         raise CollectError(str(exc)) from None
     if args.checkpoint_every < 1:
@@ -648,7 +648,7 @@ def collect(args) -> int:
     robot_id = f"hdpl_collect_{os.getpid()}_{args.robot}"
     config_cls = TommSimConfig if args.robot == "tomm" else AirecSimConfig
     robot = make_robot_from_config(config_cls(id=robot_id, task="taught", seed=args.seed, auto_reset=False,
-                                                  **demonstrator_env_kwargs(demonstration_options(args))))
+                                                  **demonstrator))
     teleop = make_teleoperator_from_config(BimanualScriptedConfig(robot_id=robot_id, family=protocol.family))
     robot.connect()
     teleop.connect()
