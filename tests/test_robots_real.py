@@ -244,6 +244,25 @@ def test_airec_with_a_fake_bridge_reads_fingertips_and_clamps_joints():
         robot.disconnect()
 
 
+def test_a_silent_topic_at_connect_shuts_the_bridge_down_and_leaves_the_robot_disconnected():
+    class SilentBridge(FakeBridge):
+        shut_down = False
+
+        def wait_for_messages(self, timeout_s):
+            raise ConnectionError(f"no message within {timeout_s:.1f} s on: {{'left_skin': '/tomm/left/skin'}}")
+
+        def shutdown(self):
+            self.shut_down = True
+
+    bridge = SilentBridge(_tomm_messages())
+    robot = make_robot_from_config(TommConfig(id="fake", connect_timeout_s=0.5))
+    robot._make_bridge = lambda: bridge
+    with pytest.raises(ConnectionError, match="no message within 0.5 s on: .*left_skin"):
+        robot.connect()
+    assert bridge.shut_down and not robot.is_connected
+    assert bridge.published == []  # nothing was sent to the robot
+
+
 def test_real_configs_reject_malformed_limits_and_crops():
     from lerobot_hdpl.robots import AirecConfig, TommConfig
 

@@ -17,6 +17,7 @@ from lerobot.utils.decorators import check_if_already_connected, check_if_not_co
 from lerobot_hdpl.robots import names
 from lerobot_hdpl.robots.device_mixins import BimanualFeaturesMixin, NoCalibrationMixin
 from lerobot_hdpl.robots.low_level import InterpolatingController
+from lerobot_hdpl.robots.ros2_bridge import wait_or_shut_down
 
 logger = logging.getLogger(__name__)
 
@@ -87,13 +88,8 @@ class RealBimanualRobot(BimanualFeaturesMixin, NoCalibrationMixin, Robot):
     # Robot API -------------------------------------------------------------------------
     @check_if_already_connected
     def connect(self, calibrate: bool = True) -> None:
-        bridge = self._make_bridge()  # raises a clear error without ROS 2
-        try:
-            bridge.wait_for_messages(self.config.connect_timeout_s)
-        except Exception:
-            bridge.shutdown()
-            raise
-        self.bridge = bridge
+        # _make_bridge raises a clear error without ROS 2
+        self.bridge = wait_or_shut_down(self._make_bridge(), self.config.connect_timeout_s)
         lower, upper = self._limits()
         self.controller = InterpolatingController(
             self, lower, upper, self.config.force_limit_n, rate_hz=self.config.low_level_rate_hz

@@ -123,3 +123,15 @@ class Ros2Bridge:
         self._spinning = False
         self._thread.join(timeout=1.0)
         self.node.destroy_node()
+
+
+def wait_or_shut_down(bridge: Ros2Bridge, timeout_s: float) -> Ros2Bridge:
+    """`bridge` once every subscription has delivered a message; if one stays silent, the bridge is shut
+    down (its spin thread stopped, its node destroyed) before the ConnectionError naming the topic is
+    raised, so a failed connect leaves no node behind and the device still reads as not connected."""
+    try:
+        bridge.wait_for_messages(timeout_s)
+    except Exception:
+        bridge.shutdown()
+        raise
+    return bridge

@@ -30,7 +30,7 @@ class LeadThrough(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
 
     @check_if_already_connected
     def connect(self, calibrate: bool = True) -> None:
-        from lerobot_hdpl.robots.ros2_bridge import Ros2Bridge
+        from lerobot_hdpl.robots.ros2_bridge import Ros2Bridge, wait_or_shut_down
 
         joint_state = "sensor_msgs/msg/JointState"
         bridge = Ros2Bridge(
@@ -42,12 +42,7 @@ class LeadThrough(NoCalibrationMixin, NoFeedbackMixin, Teleoperator):
             publishers={},
             device="The AIREC lead-through device (--teleop.type=lead_through)",
         )
-        try:
-            bridge.wait_for_messages(self.config.connect_timeout_s)
-        except Exception:
-            bridge.shutdown()
-            raise
-        self.bridge = bridge
+        self.bridge = wait_or_shut_down(bridge, self.config.connect_timeout_s)
 
     @check_if_not_connected
     def get_action(self) -> dict:
