@@ -334,25 +334,20 @@ def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, c
     assert "command_noise: folder has 0.0, this command asks for 0.01" in capsys.readouterr().err
 
 
-def test_ease_grip_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys):
-    root = tmp_path / "eased"
+@pytest.mark.parametrize("flag", ["--ease-grip", "--guarded-close"])
+def test_a_demonstrator_switch_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys, flag):
+    root = tmp_path / "switched"
+    key = flag.removeprefix("--").replace("-", "_")
     common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
-    assert collect.run(_args(*common, "--episodes", "1", "--ease-grip")) == 0
+    assert collect.run(_args(*common, "--episodes", "1", flag)) == 0
     record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
-    assert record["ease_grip"] is True and record["episodes"][0]["outcome"] == "success"
+    assert record[key] is True and record["episodes"][0]["outcome"] == "success"
     assert collect.run(_args(*common, "--episodes", "2")) == 2
-    assert "ease_grip: folder has True, this command asks for False" in capsys.readouterr().err
+    assert f"{key}: folder has True, this command asks for False" in capsys.readouterr().err
     assert json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"] == record["episodes"]
 
 
-def test_guarded_close_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys):
-    root = tmp_path / "guarded"
-    common = ("--robot", "tomm", "--root", str(root), "--storage", "png")
-    assert collect.run(_args(*common, "--episodes", "1", "--guarded-close")) == 0
-    record = json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())
-    assert record["guarded_close"] is True and record["episodes"][0]["outcome"] == "success"
-    assert collect.run(_args(*common, "--episodes", "2")) == 2
-    assert "guarded_close: folder has True, this command asks for False" in capsys.readouterr().err
+def test_squeeze_by_force_on_airec_is_refused_before_anything_is_written(tmp_path, capsys):
     assert collect.run(_args("--robot", "airec", "--root", str(tmp_path / "a"), "--guarded-close",
                              "--squeeze-by-force")) == 2
     assert "--squeeze-by-force: only TOMM's guarded close hesitates" in capsys.readouterr().err
