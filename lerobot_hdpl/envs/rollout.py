@@ -93,8 +93,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="std of independent Gaussian noise added to every expert command, step by step: jitter "
                              "such as a learned policy's (m for TOMM, rad for AIREC)")
     for flag, keywords in DEMONSTRATION_FLAGS.items():
-        if flag != "--demos-per-condition":  # the protocol's episode count; here --seeds says how many
-            parser.add_argument(flag, **keywords)
+        if flag == "--demos-per-condition":  # the protocol's episode count; here --seeds says how many
+            continue
+        if flag == "--command-noise":  # collect's help speaks of recording; here nothing is recorded
+            keywords = {**keywords, "help": "DART: send the expert's commands with this much slowly wandering "
+                                            "noise (expert.CommandNoise, drawn as collect draws it; rad for "
+                                            "AIREC, m for TOMM; default 0: none)"}
+        parser.add_argument(flag, **keywords)
     args = parser.parse_args(argv)
     cls = ENVS[args.robot]
     try:
