@@ -130,6 +130,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
     parser.add_argument("--seed", type=int, default=1000, help="seed of data collection, training and evaluation")
+    parser.add_argument("--train-seed", type=int, default=None,
+                        help="seed of the trainings alone (default: --seed), so that the same demonstrations and trials "
+                             "meet another training; a folder trained with another seed is refused")
     parser.add_argument("--out", type=Path, default=Path("outputs/reproduce"), help="output folder (datasets, runs, tables)")
     parser.add_argument("--eval-batch-size", type=int, default=1, help="parallel envs in lerobot-eval")
     parser.add_argument("--quiet", action="store_true", help="do not stream lerobot-train / lerobot-eval output")
@@ -180,7 +183,7 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
-              demonstrations: dict[str, object] | None = None) -> list[ConditionResult]:
+              demonstrations: dict[str, object] | None = None, train_seed: int | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
@@ -192,8 +195,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     placement, more demonstrations, deeper squeezes...), passed on to `lerobot-hdpl collect` as its
     flags (`collect.demonstration_flags`) and written to run.json; the evaluations keep the env's own
     settings.
+    `train_seed` seeds the trainings alone (None: `seed`, which also seeds the recording and the
+    trials), so that one dataset and one set of trials can meet several trainings.
     """
     out = out / robot
+    train_seed = seed if train_seed is None else train_seed
     timings: dict[str, float] = {}
     # A resumed run skips finished steps; keep the times they took when they ran.
     previous_run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
@@ -259,6 +265,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             recipe = {"batch_size": batch_size}
         else:
             batch_size, extra_args, recipe = budget.batch_size, train_arguments(robot, budget), sarnn_recipe(robot, budget)
+        recipe = recipe | {"seed": train_seed}  # a run trained from another seed is another run
         steps = budget_steps(policy)
         # One write per line, newline included: print's separate write of the end let the parallel
         # runs' lines run together.
@@ -266,7 +273,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
               + (f", {threads} thread(s), in parallel; log: {out / 'train' / f'{policy}.train.log'}" if jobs > 1 else "")
               + "\n", end="", flush=True)
         checkpoint = train(policy, dataset_repo_id(robot), dataset_root, out / "train" / policy,
-                           steps=steps, batch_size=batch_size, seed=seed, quiet=quiet, extra_args=extra_args,
+                           steps=steps, batch_size=batch_size, seed=train_seed, quiet=quiet, extra_args=extra_args,
                            echo_prefix=policy if jobs > 1 else None, threads=threads,
                            # A baseline save is hundreds of MB; a SARNN one is ~1 MB, and its
                            # intermediate checkpoints give closed-loop learning curves.
@@ -324,7 +331,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         timings[f"figures{key_suffix}_s"] = figures_s
     # A run of some policies keeps what earlier runs into the same folder recorded of the others.
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
-    record_run({"robot": robot, "budget": budget.__dict__, "seed": seed,
+    record_run({"robot": robot, "budget": budget.__dict__, "seed": seed, "train_seed": train_seed,
                 **DEMONSTRATION_DEFAULTS, **demonstrations, "demos_per_condition": protocol.demos_per_condition,
                 "policies": run_policies})
     print(markdown_table(results))
@@ -415,7 +422,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
-                  sarnn_overrides=sarnn_eval_overrides(args), demonstrations=demonstration_options(args))
+                  sarnn_overrides=sarnn_eval_overrides(args), demonstrations=demonstration_options(args),
+                  train_seed=args.train_seed)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

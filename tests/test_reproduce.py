@@ -656,6 +656,47 @@ def test_a_run_killed_in_training_keeps_its_collect_time_for_the_resumed_run(tmp
     assert json.loads((tmp_path / "airec" / "run.json").read_text())["timings_s"]["collect_s"] == recorded
 
 
+def test_a_training_seed_of_its_own_trains_from_it_on_the_data_of_the_run_seed(tmp_path, monkeypatch):
+    import argparse
+
+    import lerobot_hdpl.experiments.pipeline as pipeline
+    from lerobot_hdpl import reproduce
+
+    class Trained(Exception):
+        """Raised once the training's seed is known: evaluating is not this test's business."""
+
+    collects, trainings = [], []
+    monkeypatch.setattr(reproduce, "run_logged", lambda command, log, **kw: collects.append(command))
+
+    def fake_train(policy, repo_id, root, output_dir, **kw):
+        trainings.append((kw["seed"], kw["recipe"]["seed"]))
+        raise Trained()
+
+    monkeypatch.setattr(reproduce, "train", fake_train)
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    for extra in ([], ["--train-seed", "7"]):
+        with pytest.raises(Trained):
+            reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--seed", "1001",
+                                             "--policies", "hierarchical_sarnn", *extra]))
+    assert [c[c.index("--seed") + 1] for c in collects] == ["1001", "1001"]  # the same demonstrations
+    assert trainings == [(1001, 1001), (7, 7)]
+
+    # A finished training from another seed is neither reused nor continued.
+    run = tmp_path / "run"
+    pretrained = run / "checkpoints" / "000004" / "pretrained_model"
+    pretrained.mkdir(parents=True)
+    (run / "checkpoints" / "last").symlink_to("000004")
+    (run / pipeline.DONE_MARKER).write_text(json.dumps({"steps": 4}))
+    (pretrained / "train_config.json").write_text(json.dumps({"seed": 1001, "batch_size": 2}))
+    monkeypatch.setattr(pipeline, "run_logged", lambda *a, **kw: pytest.fail("trained"))
+    with pytest.raises(pipeline.RecipeMismatch, match=r"seed is 1001, asked 7"):
+        pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=7,
+                       recipe={"batch_size": 2, "seed": 7})
+    assert pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2,
+                          seed=1001, recipe={"batch_size": 2, "seed": 1001}) == run / "checkpoints" / "last" / "pretrained_model"
+
+
 def test_the_figures_of_a_filtered_run_go_beside_its_tables_with_its_weights(tmp_path, monkeypatch):
     from lerobot_hdpl import reproduce
     from lerobot_hdpl.experiments.budgets import BUDGETS
