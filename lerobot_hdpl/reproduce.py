@@ -129,7 +129,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--baseline-steps", type=int, default=None, help="override the budget's lerobot-train steps of ACT / Diffusion")
     parser.add_argument("--policies", nargs="+", choices=ALL_POLICIES, default=list(POLICIES),
                         help="which policies to train and evaluate (finished ones are reused, not redone)")
-    parser.add_argument("--seed", type=int, default=1000, help="seed of data collection, training and evaluation")
+    parser.add_argument("--seed", type=int, default=1000,
+                        help="seed of data collection, training (unless --train-seed) and evaluation")
     parser.add_argument("--train-seed", type=int, default=None,
                         help="seed of the trainings alone (default: --seed), so that the same demonstrations and trials "
                              "meet another training; a folder trained with another seed is refused")
