@@ -266,7 +266,6 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             recipe = {"batch_size": batch_size}
         else:
             batch_size, extra_args, recipe = budget.batch_size, train_arguments(robot, budget), sarnn_recipe(robot, budget)
-        recipe = recipe | {"seed": train_seed}  # a run trained from another seed is another run
         steps = budget_steps(policy)
         # One write per line, newline included: print's separate write of the end let the parallel
         # runs' lines run together.

@@ -490,7 +490,8 @@ def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tm
     (run / pipeline.DONE_MARKER).write_text(json.dumps({"steps": 4}))
     budget = BUDGETS["quick"]
     recipe = reproduce.sarnn_recipe("airec", budget)
-    saved = {"batch_size": 2, "policy": {k.removeprefix("policy."): v for k, v in recipe.items() if k != "batch_size"}}
+    saved = {"batch_size": 2, "seed": 0,
+             "policy": {k.removeprefix("policy."): v for k, v in recipe.items() if k != "batch_size"}}
     saved["policy"]["input_noise_std"] = 0.2  # trained with --input-noise-std 0.2
     (pretrained / "train_config.json").write_text(json.dumps(saved))
     commands = []
@@ -669,7 +670,7 @@ def test_a_training_seed_of_its_own_trains_from_it_on_the_data_of_the_run_seed(t
     monkeypatch.setattr(reproduce, "run_logged", lambda command, log, **kw: collects.append(command))
 
     def fake_train(policy, repo_id, root, output_dir, **kw):
-        trainings.append((kw["seed"], kw["recipe"]["seed"]))
+        trainings.append(kw["seed"])
         raise Trained()
 
     monkeypatch.setattr(reproduce, "train", fake_train)
@@ -680,7 +681,7 @@ def test_a_training_seed_of_its_own_trains_from_it_on_the_data_of_the_run_seed(t
             reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--seed", "1001",
                                              "--policies", "hierarchical_sarnn", *extra]))
     assert [c[c.index("--seed") + 1] for c in collects] == ["1001", "1001"]  # the same demonstrations
-    assert trainings == [(1001, 1001), (7, 7)]
+    assert trainings == [1001, 7]
 
     # A finished training from another seed is neither reused nor continued.
     run = tmp_path / "run"
@@ -692,9 +693,10 @@ def test_a_training_seed_of_its_own_trains_from_it_on_the_data_of_the_run_seed(t
     monkeypatch.setattr(pipeline, "run_logged", lambda *a, **kw: pytest.fail("trained"))
     with pytest.raises(pipeline.RecipeMismatch, match=r"seed is 1001, asked 7"):
         pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2, seed=7,
-                       recipe={"batch_size": 2, "seed": 7})
-    assert pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2,
-                          seed=1001, recipe={"batch_size": 2, "seed": 1001}) == run / "checkpoints" / "last" / "pretrained_model"
+                       recipe={"batch_size": 2})
+    reused = pipeline.train("hierarchical_sarnn", "hdpl/airec", tmp_path / "data", run, steps=4, batch_size=2,
+                            seed=1001, recipe={"batch_size": 2})
+    assert reused == run / "checkpoints" / "last" / "pretrained_model"
 
 
 def test_the_figures_of_a_filtered_run_go_beside_its_tables_with_its_weights(tmp_path, monkeypatch):

@@ -92,13 +92,13 @@ def train(
 
     A finished run (its done marker present) is not redone; an interrupted one resumes from
     its last checkpoint with `--resume=true`. `recipe` holds settings a run found in `output_dir`
-    must have been trained with (see `recipe_mismatches`); one trained otherwise raises
-    `RecipeMismatch` rather than being reused. With `keep_only_last`, a finished run deletes its
+    must have been trained with (see `recipe_mismatches`), `seed` among them; one trained otherwise
+    raises `RecipeMismatch` rather than being reused. With `keep_only_last`, a finished run deletes its
     intermediate checkpoints.
     """
     pretrained = output_dir / "checkpoints" / "last" / "pretrained_model"
     if recipe and (pretrained / "train_config.json").exists():
-        mismatches = recipe_mismatches(pretrained, recipe)
+        mismatches = recipe_mismatches(pretrained, {**recipe, "seed": seed})  # another seed is another run
         if mismatches:
             raise RecipeMismatch(
                 f"{output_dir} holds a {policy_type} training with other settings: {'; '.join(mismatches)}. "
