@@ -334,7 +334,7 @@ def test_command_noise_moves_the_arms_but_records_the_clean_commands(tmp_path, c
     assert "command_noise: folder has 0.0, this command asks for 0.01" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("flag", ["--ease-grip", "--guarded-close"])
+@pytest.mark.parametrize("flag", ["--ease-grip", "--guarded-close", "--stay-after-release"])
 def test_a_demonstrator_switch_is_recorded_and_a_resume_without_it_is_refused(tmp_path, capsys, flag):
     root = tmp_path / "switched"
     key = flag.removeprefix("--").replace("-", "_")
@@ -345,6 +345,18 @@ def test_a_demonstrator_switch_is_recorded_and_a_resume_without_it_is_refused(tm
     assert collect.run(_args(*common, "--episodes", "2")) == 2
     assert f"{key}: folder has True, this command asks for False" in capsys.readouterr().err
     assert json.loads((root / "meta" / collect.PROTOCOL_FILE).read_text())["episodes"] == record["episodes"]
+
+
+def test_stay_after_release_reaches_the_sim_through_the_robot_config(tmp_path, tomm_two):
+    """The recorded episode keeps its hands by the box to the end; the one recorded without the flag
+    (the same seed) ends back home, and the two agree until the hands open."""
+    root = tmp_path / "staying"
+    assert collect.run(_args("--robot", "tomm", "--root", str(root), "--storage", "png", "--episodes", "1",
+                             "--stay-after-release")) == 0
+    staying, home_bound = (_arrays(LeRobotDataset(REPO, root=r), "action")[:180] for r in (root, tomm_two))
+    assert np.abs(home_bound[-1] - home_bound[0]).max() < 0.02
+    assert np.abs(staying[-1] - staying[0]).max() > 0.1
+    assert np.allclose(staying[:100], home_bound[:100])
 
 
 def test_squeeze_by_force_on_airec_is_refused_before_anything_is_written(tmp_path, capsys):

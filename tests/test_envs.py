@@ -369,6 +369,30 @@ def test_ease_grip_relaxes_the_squeeze_on_the_set_down_box_only(robot):
     assert letting_go_eased < 0.35 * held_eased, (letting_go_eased, held_eased)
 
 
+@pytest.mark.parametrize("guarded_close", [False, True])
+@pytest.mark.parametrize("robot", ["tomm", "airec"])
+def test_stay_after_release_leaves_the_opened_hands_by_the_box_instead_of_taking_them_home(robot, guarded_close):
+    """With `stay_after_release` the demonstrator's plan is the same up to the release (same draws)
+    and the box is put back as before; then its hands stay where they opened, still, to the end,
+    where without it they go back to the home pose they started from."""
+    from lerobot_hdpl.envs.rollout import run_expert_episode
+
+    commands = {}
+    for stay in (False, True):
+        env = ENVS[robot](task="taught", stay_after_release=stay, guarded_close=guarded_close, render_mode=None)
+        ep = run_expert_episode(env, seed=4)
+        assert env.unwrapped.stay_after_release is stay and ep.outcome == "success", ep.outcome
+        # the step the hands have opened by (a command is the pose of the next step)
+        opened = int(env.unwrapped.expert.phase_steps["retract"])
+        commands[stay] = (np.asarray(ep.actions), opened)
+        env.close()
+    (home_bound, opened), (staying, _) = commands[False], commands[True]
+    np.testing.assert_array_equal(home_bound[:opened], staying[:opened])
+    assert np.abs(home_bound[-1] - home_bound[0]).max() < 0.02  # back home
+    assert np.abs(staying[-1] - staying[0]).max() > 0.1  # far from home (TOMM: m, AIREC: rad) ...
+    assert np.abs(staying[-1] - staying[opened + 2]).max() < 0.01  # ... where the hands opened, still
+
+
 @pytest.mark.parametrize("robot", ["tomm", "airec"])
 def test_squeeze_depth_sets_how_hard_the_demonstrator_grips_and_nothing_else(robot):
     """`squeeze_depth_m` replaces the demonstrator's own depth range, draw for draw: the same plan

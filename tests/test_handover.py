@@ -207,6 +207,9 @@ def test_the_demonstrator_settings_are_those_the_training_demonstrations_were_re
     _collect_record(tmp_path / "light", ease_grip=True, guarded_close=True, squeeze_depth_m=[0.008, 0.024])
     assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "g", str(tmp_path / "light"))) == {
         "ease_grip": True, "guarded_close": True, "eased_grip_depth_m": 0.003, "squeeze_depth_m": (0.008, 0.024)}
+    _collect_record(tmp_path / "staying", ease_grip=False, guarded_close=True, stay_after_release=True)
+    assert demonstrator_settings(_checkpoint_trained_on(tmp_path / "h", str(tmp_path / "staying"))) == {
+        "ease_grip": False, "guarded_close": True, "stay_after_release": True}
 
 
 def test_a_relative_root_is_found_from_another_working_directory(tmp_path, monkeypatch):

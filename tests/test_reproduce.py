@@ -619,7 +619,8 @@ def test_every_demonstration_flag_of_reproduce_means_the_same_to_collect():
     collect.add_arguments(collect_parser)
     asked = ["--command-noise", "0.02", "--ease-grip", "--eased-grip-depth-mm", "-5", "--guarded-close",
              "--close-hesitation-steps", "4", "--squeeze-by-force", "--squeeze-overpress-mm", "10",
-             "--placement-jitter-mm", "15", "--demos-per-condition", "8", "--squeeze-depth-mm", "30", "40"]
+             "--placement-jitter-mm", "15", "--demos-per-condition", "8", "--squeeze-depth-mm", "30", "40",
+             "--stay-after-release"]
     options = collect.demonstration_options(reproduce_parser.parse_args(["--robot", "airec", *asked]))
     assert all(value != collect.DEMONSTRATION_DEFAULTS[name] for name, value in options.items())
     assert set(options) == {flag.removeprefix("--").replace("-", "_") for flag in collect.DEMONSTRATION_FLAGS}

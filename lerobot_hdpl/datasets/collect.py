@@ -84,7 +84,8 @@ CONDITION_KEYS = ("condition.object_index", "condition.width_m", "condition.posi
 PROTOCOL_FILE = "hdpl_protocol.json"
 RECORD_DEFAULTS = {"command_noise": 0.0, "ease_grip": False, "eased_grip_depth_m": 0.003, "guarded_close": False,
                    "placement_jitter_m": 0.005, "close_hesitation_steps": 0.0, "squeeze_by_force": False,
-                   "squeeze_overpress_m": 0.0, "demos_per_condition": 4, "squeeze_depth_m": None}
+                   "squeeze_overpress_m": 0.0, "demos_per_condition": 4, "squeeze_depth_m": None,
+                   "stay_after_release": False}
 """Values of sidecar fields added after the first recordings, for folders written before them."""
 
 
@@ -222,6 +223,11 @@ DEMONSTRATION_FLAGS: dict[str, dict] = {
         type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
         help="the demonstrator squeezes each box this far past its faces, drawn per episode "
              "(default: its own range, TOMM 14-24 mm, AIREC 20-30 mm)"),
+    "--stay-after-release": dict(
+        action="store_true",
+        help="after letting go, the demonstrator's opened hands stay beside the put-back box to the "
+             "episode's end, so that the arms are home only at the start and no demonstration "
+             "retraces the reach back there (default: it takes them home, as before)"),
 }
 
 
@@ -279,7 +285,8 @@ def demonstrator_env_kwargs(options: dict[str, object]) -> dict[str, object]:
                 squeeze_by_force=bool(options["squeeze_by_force"]),
                 squeeze_overpress_m=metres(options["squeeze_overpress_mm"]),
                 position_jitter_m=metres(options["placement_jitter_mm"]),
-                squeeze_depth_m=squeeze_depth_m(options["squeeze_depth_mm"]))
+                squeeze_depth_m=squeeze_depth_m(options["squeeze_depth_mm"]),
+                stay_after_release=bool(options["stay_after_release"]))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -476,7 +483,8 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
                 "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
                 "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"]),
                 "demos_per_condition": protocol.demos_per_condition,
-                "squeeze_depth_m": squeeze_depth_m(args.squeeze_depth_mm)}
+                "squeeze_depth_m": squeeze_depth_m(args.squeeze_depth_mm),
+                "stay_after_release": args.stay_after_release}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():

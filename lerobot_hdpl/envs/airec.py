@@ -269,8 +269,9 @@ class AirecExpert(Expert):
     def __init__(self, robot: AirecRobot, condition: BoxCondition, box_start_pos: np.ndarray, rng: np.random.Generator,
                  ease_grip: bool = False, squeeze_depth_m: tuple[float, float] | None = None,
                  eased_grip_depth_m: float = EASED_GRIP_DEPTH_M, guarded_close: bool = False,
-                 table_top_z: float | None = None):
+                 table_top_z: float | None = None, stay_after_release: bool = False):
         self.robot = robot
+        self.stay_after_release = stay_after_release  # the opened hands stay beside the box (BoxLiftEnv's)
         if guarded_close:
             if table_top_z is None:
                 raise ValueError("guarded close: the pre-grasp height is set from the table top; pass table_top_z")
@@ -349,8 +350,8 @@ class AirecExpert(Expert):
                 # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
                 (t_rest, palm_at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_at(standoff, self.PUT_DOWN_ABOVE_M + 0.01)),
-                (t_home, home_positions[k]),
             ]
+            keyframes.append((t_home, keyframes[-1][1] if self.stay_after_release else home_positions[k]))
             steps = [t / CONTROL_PERIOD_S for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes]))
             grasp = hand_rotation(side, axis, pitch, toe_in)
@@ -358,7 +359,7 @@ class AirecExpert(Expert):
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, steps[1], steps[3], steps[-2], steps[-1]],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, home_rotations[k]],
+                    [home_rotations[k], home_rotations[k], grasp, grasp, grasp if self.stay_after_release else home_rotations[k]],
                 )
             )
         self.phase_steps = plan_phase_steps(self.trajectories[0])  # shared by both arms from contact on
@@ -443,15 +444,15 @@ class AirecExpert(Expert):
                 # eased: the firm squeeze relaxes on the set-down box (see BoxLiftEnv's ease_grip)
                 (t_rest, at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_site(pre_pad + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M + 0.01]), outward)),
-                (t_home, home_positions[k]),
             ]
+            keyframes.append((t_home, keyframes[-1][1] if self.stay_after_release else home_positions[k]))
             steps = [t for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes], linear_segments=(4,)))
             grasp = hand_rotation(side, axis, pitch, toe_in)
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, t_go, t_pre, t_open, t_home],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, home_rotations[k]],
+                    [home_rotations[k], home_rotations[k], grasp, grasp, grasp if self.stay_after_release else home_rotations[k]],
                 )
             )
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,
@@ -568,7 +569,8 @@ class AirecRobot(SimRobot):
     def make_expert(self, env: BoxLiftEnv, rng: np.random.Generator) -> Expert:
         return AirecExpert(self, env.condition, env.box_start_pos, rng, ease_grip=env.ease_grip,
                            squeeze_depth_m=env.squeeze_depth_m, eased_grip_depth_m=env.eased_grip_depth_m,
-                           guarded_close=env.guarded_close, table_top_z=env.table_top_z)
+                           guarded_close=env.guarded_close, table_top_z=env.table_top_z,
+                           stay_after_release=env.stay_after_release)
 
 
 class AirecBoxLiftEnv(BoxLiftEnv):

@@ -166,6 +166,7 @@ class BoxLiftEnv(gym.Env):
         close_hesitation_steps: float = 0.0,
         squeeze_by_force: bool = False,
         squeeze_overpress_m: float = 0.0,
+        stay_after_release: bool = False,
         **box_overrides,
     ):
         super().__init__()
@@ -217,6 +218,11 @@ class BoxLiftEnv(gym.Env):
         # records is the regulator's, so the back-off from a force well over its own is in the data
         # (as DART puts the way back from a wandered path there).
         self.squeeze_overpress_m = checked_squeeze_overpress(squeeze_overpress_m, self.squeeze_by_force)
+        # The demonstrator's opened hands stay beside the put-back box to the episode's end instead
+        # of going home. Taken home, the arms retrace the reach backwards over the same table, box
+        # and open hands, so a policy that loses its place along the reach is shown a way back
+        # there, and one run of a recipe reaches while another turns home (docs/investigations.md).
+        self.stay_after_release = bool(stay_after_release)
         self._episode_seed: int | None = None
         self._episode_logged = False
         # Validate the overrides once now, so a bad kwarg fails at construction.

@@ -332,8 +332,8 @@ class TommExpert(Expert):
             squeeze = face - out * depth
             t_via = 0.5 * (t_start + t_pre)
             steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, *after]
-            values = [home, home, via, pre, squeeze, squeeze, *self._lift_and_release(env, squeeze, pre, out, depth, lift),
-                      home]
+            released = self._lift_and_release(env, squeeze, pre, out, depth, lift)
+            values = [home, home, via, pre, squeeze, squeeze, *released, released[-1] if env.stay_after_release else home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
         self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on
@@ -398,8 +398,9 @@ class TommExpert(Expert):
             squeeze = touch - out * depth
             steps = [0, t_start, 0.5 * (t_start + t_pre), t_pre, *close_steps, t_contact, t_pressed,
                      t_squeezed, *after]
+            released = self._lift_and_release(env, squeeze, pre, out, depth, lift)
             values = [home, home, via, pre, *close_values, touch, squeeze, squeeze,
-                      *self._lift_and_release(env, squeeze, pre, out, depth, lift), home]
+                      *released, released[-1] if env.stay_after_release else home]
             # from keyframe 4 on, the close at a steady speed (a pause is held either way)
             close = tuple(range(4, 4 + len(close_steps) - 1))
             keyframes.append(KeyframeTrajectory(steps, values, linear_segments=close))

@@ -46,7 +46,7 @@ def trained_on_eased_grip(checkpoint: Path) -> tuple[bool, Path] | None:
 def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
     """The box-lift env arguments that make its demonstrator record as the policy's training
     demonstrations were (`ease_grip`, `eased_grip_depth_m`, `guarded_close`, `close_hesitation_steps`,
-    `squeeze_by_force`, `squeeze_depth_m`);
+    `squeeze_by_force`, `squeeze_depth_m`, `stay_after_release`);
     {} where unknown: the plain demonstrator."""
     root = training_dataset(checkpoint)
     if root is None:
@@ -62,6 +62,8 @@ def demonstrator_settings(checkpoint: Path) -> dict[str, object]:
         settings["squeeze_by_force"] = True
     if record.get("squeeze_depth_m") is not None:
         settings["squeeze_depth_m"] = tuple(record["squeeze_depth_m"])
+    if record["stay_after_release"]:
+        settings["stay_after_release"] = True
     return settings
 
 

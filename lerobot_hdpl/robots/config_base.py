@@ -43,6 +43,8 @@ class SimRobotConfig(RobotConfig):
             the env's 5 mm; `lerobot-hdpl collect --placement-jitter-mm`).
         squeeze_depth_m: [low, high] metres the scripted demonstrator squeezes past the box faces,
             drawn per episode (None: its own range; `lerobot-hdpl collect --squeeze-depth-mm`).
+        stay_after_release: the scripted demonstrator's opened hands stay beside the put-back box
+            instead of going home (`lerobot-hdpl collect --stay-after-release`).
     """
 
     task: str = "taught"
@@ -59,6 +61,7 @@ class SimRobotConfig(RobotConfig):
     squeeze_overpress_m: float = 0.0
     position_jitter_m: float | None = None
     squeeze_depth_m: list[float] | None = None
+    stay_after_release: bool = False
 
 
 @dataclass

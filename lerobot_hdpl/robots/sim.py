@@ -72,7 +72,8 @@ class SimBimanualRobot(BimanualFeaturesMixin, NoCalibrationMixin, Robot):
                        squeeze_by_force=self.config.squeeze_by_force,
                        squeeze_overpress_m=self.config.squeeze_overpress_m,
                        position_jitter_m=self.config.position_jitter_m,
-                       squeeze_depth_m=self.config.squeeze_depth_m, disable_env_checker=True)
+                       squeeze_depth_m=self.config.squeeze_depth_m,
+                       stay_after_release=self.config.stay_after_release, disable_env_checker=True)
         u = env.unwrapped
         if list(u.state_names) != self.state_names or list(u.action_names) != self.action_names:
             env.close()
