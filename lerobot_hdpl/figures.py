@@ -62,14 +62,13 @@ import numpy as np
 from lerobot_hdpl.control import POLICY_PERIOD_S
 from lerobot_hdpl.envs.task import PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.envs.tomm import PROXIMITY_RANGE_M
-from lerobot_hdpl.experiments.closed_loop import load_policy, run_episode
+from lerobot_hdpl.experiments.closed_loop import add_filter_weight_arguments, filter_weight_overrides, load_policy, run_episode
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack
 from lerobot_hdpl.experiments.point_probe import SIDES, PointProbe, probe_box
 from lerobot_hdpl.experiments.training_data import demonstrator_settings
 from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
-from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import FILTER_WEIGHT_FIELDS
 
 COMPARISON_FIGURE = "fig8_hier_vs_single.png"
 """The one figure that needs --baseline (a single_sarnn checkpoint)."""
@@ -430,19 +429,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int, default=3, help="closed-loop episodes per condition")
     parser.add_argument("--seed", type=int, default=2000, help="seed of the first episode")
     parser.add_argument("--out", type=Path, default=Path("outputs/figures"), help="output folder")
-    for field in FILTER_WEIGHT_FIELDS:
-        parser.add_argument(f"--{field.replace('_', '-')}", type=float, default=None,
-                            help=f"run --policy and --baseline with --policy.{field} set, as lerobot-eval would "
-                                 "(default: the checkpoint's own)")
-
-
-def policy_overrides(args: argparse.Namespace) -> dict[str, float]:
-    """The inference settings asked for on the command line, as config fields."""
-    return {field: getattr(args, field) for field in FILTER_WEIGHT_FIELDS if getattr(args, field, None) is not None}
+    add_filter_weight_arguments(parser, runs="--policy and --baseline")
 
 
 def run(args: argparse.Namespace) -> int:
-    overrides = policy_overrides(args)
+    overrides = filter_weight_overrides(args)
     try:  # both before any episode runs, so that a bad --baseline fails at once
         policy, pre, post = load_policy(args.policy, overrides)
         # Fig. 8's single_sarnn runs with the same weights, as reproduce's tables ran it.

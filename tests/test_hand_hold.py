@@ -129,9 +129,10 @@ def test_the_command_writes_its_records(untrained_checkpoint, tmp_path):
     # from step 0: an untrained policy (random weights, new each run) can end an episode early (its
     # hand into the force limit by step 3), so a later hold would sometimes never begin
     assert cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "left",
-                     "--from-step", "0", "--steps", "2", "--seeds", "1000", "1002", "--out", str(out)]) == 0
+                     "--from-step", "0", "--steps", "2", "--seeds", "1000", "1002", "--measured-point-weight", "0.3",
+                     "--out", str(out)]) == 0
     result = json.loads((out / "hold.json").read_text())
-    assert result["task"] == "box_22cm"
+    assert result["task"] == "box_22cm" and result["policy_overrides"] == {"measured_point_weight": 0.3}
     assert result["hold"] == {"hand": "left", "from_step": 0, "steps": 2, "push_to_touch": False}
     assert [r["seed"] for r in result["seeds"]] == [1000, 1002]
     assert all(len(r["held"]["held_at"]) == 3 and r["unheld"]["outcome"] for r in result["seeds"])
@@ -141,6 +142,9 @@ def test_the_command_writes_its_records(untrained_checkpoint, tmp_path):
     with pytest.raises(SystemExit):
         cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "both",
                   "--from-step", "1"])
+    with pytest.raises(SystemExit, match=r"hold: measured_point_weight must be in \[0, 1\].*got -1"):
+        cli.main(["hold", "--policy", str(untrained_checkpoint), "--robot", "tomm", "--hand", "left",
+                  "--from-step", "0", "--measured-point-weight", "-1", "--out", str(out)])
 
 
 def test_in_closed_loop_a_pushed_hand_meets_its_face_where_it_would_not_have_closed():

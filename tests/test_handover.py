@@ -110,7 +110,7 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path, untrained_tom
     assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "start", "retract",
                      "--trials", "2", "--seed", "1000", "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
-    assert result["task"] == "box_22cm" and result["ease_grip"] is False
+    assert result["task"] == "box_22cm" and result["ease_grip"] is False and result["policy_overrides"] == {}
     assert result["ease_grip_why"] == "no collect record of the policy's training dataset tells otherwise"
     assert [(e["phase"], e["seed"]) for e in result["episodes"]] == [
         ("start", 1000), ("start", 1001), ("retract", 1000), ("retract", 1001)]
@@ -122,12 +122,17 @@ def test_the_command_writes_its_tables_from_a_checkpoint(tmp_path, untrained_tom
     # trained (say) on that firm dataset, and asked for the eased demonstrator all the same
     _checkpoint_trained_on(ckpt, str(root))
     assert cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--phases", "lift", "--trials", "1",
-                     "--ease-grip", "--squeeze-depth-mm", "30", "30", "--out", str(out)]) == 0
+                     "--ease-grip", "--squeeze-depth-mm", "30", "30", "--measured-input-weight", "0.4",
+                     "--out", str(out)]) == 0
     result = json.loads((out / "handover.json").read_text())
+    assert result["policy_overrides"] == {"measured_input_weight": 0.4}  # run as lerobot-eval would with it
     assert result["squeeze_depth_m"] == [0.03, 0.03] and result["eased_grip_depth_m"] == 0.003  # firm data: default
     assert result["phases"][0]["squeeze_at_handover_n_median"] > 12  # the default 14-24 mm squeeze: about 9 N
     assert result["ease_grip"] is True
     assert result["ease_grip_why"] == f"as asked, unlike the policy's training demonstrations in {root}"
+    with pytest.raises(SystemExit, match=r"handover: measured_input_weight must be in \[0, 1\].*got 1.5"):
+        cli.main(["handover", "--policy", str(ckpt), "--robot", "tomm", "--measured-input-weight", "1.5",
+                  "--out", str(out)])
 
     # trained on guarded-close demonstrations, steady and hesitant: the handover's demonstrator
     # closes as they did, so the hesitant one reaches the lift later on the same seed

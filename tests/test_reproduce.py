@@ -756,7 +756,7 @@ def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, unt
     parser = argparse.ArgumentParser()
     figures.add_arguments(parser)
     args = parser.parse_args(["--policy", str(checkpoint), "--robot", "tomm", "--measured-point-weight", "0.3"])
-    policy, *_ = figures.load_policy(checkpoint, figures.policy_overrides(args))
+    policy, *_ = figures.load_policy(checkpoint, figures.filter_weight_overrides(args))
     own, *_ = figures.load_policy(checkpoint)
     assert (policy.config.measured_point_weight, own.config.measured_point_weight) == (0.3, None)
     assert policy.config.measured_input_weight == own.config.measured_input_weight  # the one not asked for is kept

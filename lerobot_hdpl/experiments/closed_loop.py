@@ -29,6 +29,24 @@ CommandFilter = Callable[[np.ndarray, dict, int], np.ndarray]
 the command to send instead: a disturbance of the commands, such as experiments.hand_hold.HandHold."""
 
 
+def add_filter_weight_arguments(parser, runs: str = "--policy") -> None:
+    """`--measured-input-weight` and its kin (the SARNN input filter, `FILTER_WEIGHT_FIELDS`) for a
+    command that runs a checkpoint in-process, so that it runs it as lerobot-eval's Table II did."""
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import FILTER_WEIGHT_FIELDS
+
+    for field in FILTER_WEIGHT_FIELDS:
+        parser.add_argument(f"--{field.replace('_', '-')}", type=float, default=None,
+                            help=f"run {runs} with --policy.{field} set, as lerobot-eval would "
+                                 "(default: the checkpoint's own)")
+
+
+def filter_weight_overrides(args) -> dict[str, float]:
+    """The filter weights `add_filter_weight_arguments` asked for, as config fields (for `load_policy`)."""
+    from lerobot_hdpl.policies.sarnn.configuration_sarnn_base import FILTER_WEIGHT_FIELDS
+
+    return {field: getattr(args, field) for field in FILTER_WEIGHT_FIELDS if getattr(args, field, None) is not None}
+
+
 def load_policy(path: Path, overrides: dict[str, object] | None = None):
     """A trained checkpoint and its processors, as lerobot-eval builds them; `overrides` are config
     fields set as `--policy.<field>=<value>` sets them (checked by the config, as there)."""

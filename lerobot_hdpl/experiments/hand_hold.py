@@ -186,6 +186,8 @@ def markdown(result: dict) -> str:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from lerobot_hdpl.experiments.closed_loop import add_filter_weight_arguments
+
     parser.add_argument("--policy", type=Path, required=True, help="a trained checkpoint (pretrained_model folder)")
     parser.add_argument("--robot", choices=["airec", "tomm"], required=True, help="which sim to run in")
     parser.add_argument("--task", default=None, help="env task (default: the robot's untaught test condition)")
@@ -199,6 +201,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[1000, 1001, 1003, 1004],
                         help="env seeds, each run without and with the hold (default: lerobot-eval's seeds 1000-1004 "
                              "that do not stand right of centre)")
+    add_filter_weight_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("outputs/hold"), help="output folder")
 
 
@@ -207,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from lerobot_hdpl.envs import ENVS
-    from lerobot_hdpl.experiments.closed_loop import load_policy
+    from lerobot_hdpl.experiments.closed_loop import filter_weight_overrides, load_policy
     from lerobot_hdpl.experiments.plots import hstack, save_png, vstack
     from lerobot_hdpl.experiments.tables import UNTAUGHT_TASK
     from lerobot_hdpl.figures import SENSING_RANGE_M, face_gap_panel
@@ -220,7 +223,11 @@ def run(args: argparse.Namespace) -> int:
                             args.from_step, args.steps)
     what = {"hand": args.hand, "from_step": args.from_step, "steps": args.steps, "push_to_touch": args.push_to_touch}
     torch.set_num_threads(1)  # batch-1 steps of these small models run fastest on one thread
-    policy, pre, post = load_policy(args.policy)
+    overrides = filter_weight_overrides(args)
+    try:
+        policy, pre, post = load_policy(args.policy, overrides)
+    except ValueError as error:  # a filter weight the config refuses
+        raise SystemExit(f"lerobot-hdpl hold: {error}") from None
     rows, panels = [], []
     for seed in tqdm(args.seeds, desc=describe(what), unit="seed"):
         hold = replace(planned)  # a fresh one per seed: held where this episode's hand is, or pushed until it touches
@@ -235,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
             face_gap_panel(trace, f"seed {seed}, as it is: {outcome}", SENSING_RANGE_M.get(args.robot)),
             face_gap_panel(held_trace, f"{describe(what)}: {held_outcome}", SENSING_RANGE_M.get(args.robot)),
         ]))
-    result = {"policy": str(args.policy), "robot": args.robot, "task": task,
+    result = {"policy": str(args.policy), "policy_overrides": overrides, "robot": args.robot, "task": task,
               "hold": what, "seeds": rows}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "hold.json").write_text(json.dumps(result, indent=2))

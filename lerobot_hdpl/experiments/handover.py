@@ -40,7 +40,7 @@ import torch
 
 from lerobot_hdpl.datasets.collect import squeeze_depth_m
 from lerobot_hdpl.envs.expert import PLAN_PHASES
-from lerobot_hdpl.experiments.closed_loop import GYM_IDS, load_policy
+from lerobot_hdpl.experiments.closed_loop import GYM_IDS, add_filter_weight_arguments, filter_weight_overrides, load_policy
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
 from lerobot_hdpl.experiments.training_data import demonstrator_settings, trained_on_eased_grip
 
@@ -183,6 +183,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the demonstrator's squeeze depth past the box faces, drawn per episode from LOW..HIGH mm "
                              "(default: as the policy's training demonstrations were recorded, `collect --squeeze-depth-mm`, "
                              "else its own, TOMM 14-24, AIREC 20-30): how firm a grasp a policy needs to lift")
+    add_filter_weight_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("outputs/handover"), help="output folder")
 
 
@@ -197,7 +198,11 @@ def run(args: argparse.Namespace) -> int:
     # Batch-1 steps of these small models run fastest on one thread; one thread also keeps the
     # runs' floating point the same from machine to machine of the same CPU kind.
     torch.set_num_threads(1)
-    policy, pre, post = load_policy(args.policy)
+    overrides = filter_weight_overrides(args)
+    try:
+        policy, pre, post = load_policy(args.policy, overrides)
+    except ValueError as error:  # a filter weight the config refuses
+        raise SystemExit(f"lerobot-hdpl handover: {error}") from None
     drive = policy_driver(policy, pre, post)
     ease_grip, why = demonstrator_ease_grip(args.ease_grip, args.policy)
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
@@ -231,7 +236,8 @@ def run(args: argparse.Namespace) -> int:
     rows = summarize(episodes, args.robot)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "handover.json").write_text(json.dumps(
-        {"policy": str(args.policy), "robot": args.robot, "task": task, "ease_grip": ease_grip, "ease_grip_why": why,
+        {"policy": str(args.policy), "policy_overrides": overrides, "robot": args.robot, "task": task,
+         "ease_grip": ease_grip, "ease_grip_why": why,
          "squeeze_depth_m": demonstrator.get("squeeze_depth_m"), "eased_grip_depth_m": eased_grip_depth_m,
          "guarded_close": bool(demonstrator.get("guarded_close")),
          "close_hesitation_steps": float(demonstrator.get("close_hesitation_steps", 0.0)),
