@@ -148,7 +148,8 @@ def _tomm_grasp(planned_width_m: float | None = None) -> dict:
     def planned_for_another_width(env):
         planned = SimpleNamespace(condition=dataclasses.replace(env.condition, width_m=planned_width_m),
                                   box_start_pos=env.box_start_pos, robot=env.robot, ease_grip=env.ease_grip,
-                                  squeeze_depth_m=env.squeeze_depth_m, guarded_close=env.guarded_close)
+                                  squeeze_depth_m=env.squeeze_depth_m, guarded_close=env.guarded_close,
+                                  stay_after_release=env.stay_after_release)
         return TommExpert(planned, np.random.default_rng(3))
 
     env = TommBoxLiftEnv(task="box_22cm", render_mode=None)
