@@ -62,7 +62,8 @@ import numpy as np
 from lerobot_hdpl.control import POLICY_PERIOD_S
 from lerobot_hdpl.envs.task import PUT_BACK_TOLERANCE_M
 from lerobot_hdpl.envs.tomm import PROXIMITY_RANGE_M
-from lerobot_hdpl.experiments.closed_loop import add_filter_weight_arguments, filter_weight_overrides, load_policy, run_episode
+from lerobot_hdpl.experiments.closed_loop import (add_filter_weight_arguments, filter_weight_overrides, load_policy,
+                                                  run_episode)
 from lerobot_hdpl.experiments.disturbance import PUSH_FORCE_N, SidePush
 from lerobot_hdpl.experiments.grasp_stats import GraspTrace, by_outcome, demonstrator_grasp, lift_steps, markdown
 from lerobot_hdpl.experiments.plots import OUTCOME_COLOURS, PALETTE, hstack, line_plot, pca_2d, save_png, text, trajectory_plot, vstack

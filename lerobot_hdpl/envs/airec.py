@@ -355,11 +355,12 @@ class AirecExpert(Expert):
             steps = [t / CONTROL_PERIOD_S for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes]))
             grasp = hand_rotation(side, axis, pitch, toe_in)
+            end_rotation = grasp if self.stay_after_release else home_rotations[k]
             # the hand turns from its home orientation to the grasp one during the reach, and back
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, steps[1], steps[3], steps[-2], steps[-1]],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, grasp if self.stay_after_release else home_rotations[k]],
+                    [home_rotations[k], home_rotations[k], grasp, grasp, end_rotation],
                 )
             )
         self.phase_steps = plan_phase_steps(self.trajectories[0])  # shared by both arms from contact on
@@ -449,10 +450,11 @@ class AirecExpert(Expert):
             steps = [t for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes], linear_segments=(4,)))
             grasp = hand_rotation(side, axis, pitch, toe_in)
+            end_rotation = grasp if self.stay_after_release else home_rotations[k]
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, t_go, t_pre, t_open, t_home],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, grasp if self.stay_after_release else home_rotations[k]],
+                    [home_rotations[k], home_rotations[k], grasp, grasp, end_rotation],
                 )
             )
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,

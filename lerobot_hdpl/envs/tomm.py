@@ -333,7 +333,8 @@ class TommExpert(Expert):
             t_via = 0.5 * (t_start + t_pre)
             steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, *after]
             released = self._lift_and_release(env, squeeze, pre, out, depth, lift)
-            values = [home, home, via, pre, squeeze, squeeze, *released, released[-1] if env.stay_after_release else home]
+            values = [home, home, via, pre, squeeze, squeeze, *released,
+                      released[-1] if env.stay_after_release else home]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
         self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on

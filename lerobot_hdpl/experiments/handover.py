@@ -40,7 +40,8 @@ import torch
 
 from lerobot_hdpl.datasets.collect import squeeze_depth_m
 from lerobot_hdpl.envs.expert import PLAN_PHASES
-from lerobot_hdpl.experiments.closed_loop import GYM_IDS, add_filter_weight_arguments, filter_weight_overrides, load_policy
+from lerobot_hdpl.experiments.closed_loop import (GYM_IDS, add_filter_weight_arguments, filter_weight_overrides,
+                                                  load_policy)
 from lerobot_hdpl.experiments.tables import OUTCOMES, TEST_TASKS
 from lerobot_hdpl.experiments.training_data import demonstrator_settings, trained_on_eased_grip
 
