@@ -38,7 +38,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot, squeeze_axis_of
-from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M, KeyframeTrajectory, minimum_jerk, plan_phase_steps
+from lerobot_hdpl.envs.expert import EASED_GRIP_DEPTH_M, KeyframeTrajectory, end_pose, minimum_jerk, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 ARM_JOINTS = 6
@@ -351,16 +351,16 @@ class AirecExpert(Expert):
                 (t_rest, palm_at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_at(standoff, self.PUT_DOWN_ABOVE_M + 0.01)),
             ]
-            keyframes.append((t_home, keyframes[-1][1] if self.stay_after_release else home_positions[k]))
+            keyframes.append((t_home, end_pose(keyframes[-1][1], home_positions[k], self.stay_after_release)))
             steps = [t / CONTROL_PERIOD_S for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes]))
             grasp = hand_rotation(side, axis, pitch, toe_in)
-            end_rotation = grasp if self.stay_after_release else home_rotations[k]
-            # the hand turns from its home orientation to the grasp one during the reach, and back
+            # the hand turns from its home orientation to the grasp one during the reach, and back (unless it stays)
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, steps[1], steps[3], steps[-2], steps[-1]],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, end_rotation],
+                    [home_rotations[k], home_rotations[k], grasp, grasp,
+                     end_pose(grasp, home_rotations[k], self.stay_after_release)],
                 )
             )
         self.phase_steps = plan_phase_steps(self.trajectories[0])  # shared by both arms from contact on
@@ -446,15 +446,15 @@ class AirecExpert(Expert):
                 (t_rest, at(-eased_grip_depth_m if ease_grip else -squeeze, self.PUT_DOWN_ABOVE_M)),
                 (t_open, palm_site(pre_pad + np.array([0.0, 0.0, self.PUT_DOWN_ABOVE_M + 0.01]), outward)),
             ]
-            keyframes.append((t_home, keyframes[-1][1] if self.stay_after_release else home_positions[k]))
+            keyframes.append((t_home, end_pose(keyframes[-1][1], home_positions[k], self.stay_after_release)))
             steps = [t for t, _ in keyframes]
             self.trajectories.append(KeyframeTrajectory(steps, [v for _, v in keyframes], linear_segments=(4,)))
             grasp = hand_rotation(side, axis, pitch, toe_in)
-            end_rotation = grasp if self.stay_after_release else home_rotations[k]
             self.orientations.append(
                 OrientationKeyframes(
                     [0.0, t_go, t_pre, t_open, t_home],
-                    [home_rotations[k], home_rotations[k], grasp, grasp, end_rotation],
+                    [home_rotations[k], home_rotations[k], grasp, grasp,
+                     end_pose(grasp, home_rotations[k], self.stay_after_release)],
                 )
             )
         self.phase_steps = {"contact": t_pressed, "lift": t_squeezed, "hold": t_lifted, "put_down": t_hold,

@@ -54,13 +54,19 @@ class KeyframeTrajectory:
 PLAN_PHASES = {"contact": 4, "lift": 5, "hold": 6, "put_down": 7, "release": 9, "retract": 10}
 """Where each phase of the box lift begins, as an index into the twelve keyframes both robots'
 demonstrators plan per hand: home, start, via, pre-grasp, contact (squeezing), squeezed, lifted,
-held, down, settled, released, home."""
+held, down, settled, released, home (with an env's `stay_after_release`: released again, `end_pose`)."""
 
 
 EASED_GRIP_DEPTH_M = 0.003
 """With an env's `ease_grip`, how far inside the box face the hands relax to while the set-down box
 settles, before they let go: about 1.5 N on TOMM's palm pad, against 7-12 N while it is held. The
 env's `eased_grip_depth_m` (`collect --eased-grip-depth-mm`) sets another depth."""
+
+
+def end_pose(released, home, stay_after_release: bool):
+    """A hand's last keyframe, a position or an orientation: `home`, or with an env's
+    `stay_after_release` the one it let go at, so that the plan is the same up to the release."""
+    return released if stay_after_release else home
 
 
 def plan_phase_steps(trajectory: KeyframeTrajectory) -> dict[str, float]:

@@ -16,7 +16,7 @@ import numpy as np
 
 from lerobot_hdpl.envs.box_lift import BoxLiftEnv
 from lerobot_hdpl.envs.description import SIDES, BoxCondition, Expert, SimRobot
-from lerobot_hdpl.envs.expert import KeyframeTrajectory, plan_phase_steps
+from lerobot_hdpl.envs.expert import KeyframeTrajectory, end_pose, plan_phase_steps
 from lerobot_hdpl.envs.ik import DampedLeastSquaresIK, IKChain
 
 UR5_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
@@ -333,8 +333,7 @@ class TommExpert(Expert):
             t_via = 0.5 * (t_start + t_pre)
             steps = [0, t_start, t_via, t_pre, t_contact, t_squeezed, *after]
             released = self._lift_and_release(env, squeeze, pre, out, depth, lift)
-            values = [home, home, via, pre, squeeze, squeeze, *released,
-                      released[-1] if env.stay_after_release else home]
+            values = [home, home, via, pre, squeeze, squeeze, *released, end_pose(released[-1], home, env.stay_after_release)]
             keyframes.append(KeyframeTrajectory(steps, values))
         self.trajectories = keyframes
         self.phase_steps = plan_phase_steps(keyframes[0])  # both hands share the times from contact on
@@ -401,7 +400,7 @@ class TommExpert(Expert):
                      t_squeezed, *after]
             released = self._lift_and_release(env, squeeze, pre, out, depth, lift)
             values = [home, home, via, pre, *close_values, touch, squeeze, squeeze,
-                      *released, released[-1] if env.stay_after_release else home]
+                      *released, end_pose(released[-1], home, env.stay_after_release)]
             # from keyframe 4 on, the close at a steady speed (a pause is held either way)
             close = tuple(range(4, 4 + len(close_steps) - 1))
             keyframes.append(KeyframeTrajectory(steps, values, linear_segments=close))
