@@ -435,12 +435,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     overrides = filter_weight_overrides(args)
-    try:  # both before any episode runs, so that a bad --baseline fails at once
-        policy, pre, post = load_policy(args.policy, overrides)
-        # Fig. 8's single_sarnn runs with the same weights, as reproduce's tables ran it.
-        baseline = load_policy(args.baseline, overrides) if args.baseline is not None else None
-    except ValueError as error:
-        raise SystemExit(f"lerobot-hdpl figures: {error}") from None
+    # Both before any episode runs, so that a bad --baseline fails at once; Fig. 8's single_sarnn
+    # runs with the same weights, as reproduce's tables ran it.
+    policy, pre, post = load_policy(args.policy, overrides, command="figures")
+    baseline = load_policy(args.baseline, overrides, command="figures") if args.baseline is not None else None
     runs = [rollout(policy, pre, post, args.robot, task, args.seed + i)
             for task in FIGURE_TASKS[args.robot] for i in range(args.episodes)]
     untaught = [r for r in runs if r.task == UNTAUGHT_TASK[args.robot]]

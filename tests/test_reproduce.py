@@ -760,6 +760,8 @@ def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, unt
     own, *_ = figures.load_policy(checkpoint)
     assert (policy.config.measured_point_weight, own.config.measured_point_weight) == (0.3, None)
     assert policy.config.measured_input_weight == own.config.measured_input_weight  # the one not asked for is kept
+    with pytest.raises(ValueError, match=r"measured_input_weight must be in \[0, 1\]"):  # no command: the config's own
+        figures.load_policy(checkpoint, {"measured_input_weight": 1.5})
     with pytest.raises(SystemExit, match=r"figures: measured_input_weight must be in \[0, 1\].*got 1.5"):
         figures.run(parser.parse_args(["--policy", str(checkpoint), "--robot", "tomm", "--measured-input-weight", "1.5"]))
 
@@ -770,8 +772,8 @@ def test_figures_runs_its_policy_with_the_filter_weights_asked_for(tmp_path, unt
     class Loaded(Exception):
         """Raised at the first episode: both policies are loaded by then."""
 
-    def record_load(path, overrides=None):
-        loaded[path] = real_load(path, overrides)
+    def record_load(path, overrides=None, command=None):
+        loaded[path] = real_load(path, overrides, command)
         return loaded[path]
 
     monkeypatch.setattr(figures, "load_policy", record_load)

@@ -47,9 +47,11 @@ def filter_weight_overrides(args) -> dict[str, float]:
     return {field: getattr(args, field) for field in FILTER_WEIGHT_FIELDS if getattr(args, field, None) is not None}
 
 
-def load_policy(path: Path, overrides: dict[str, object] | None = None):
+def load_policy(path: Path, overrides: dict[str, object] | None = None, command: str | None = None):
     """A trained checkpoint and its processors, as lerobot-eval builds them; `overrides` are config
-    fields set as `--policy.<field>=<value>` sets them (checked by the config, as there)."""
+    fields set as `--policy.<field>=<value>` sets them (checked by the config, as there). With
+    `command` (a `lerobot-hdpl` subcommand's name) an override the config refuses ends the command
+    with that name and the config's reason instead of a traceback."""
     import dataclasses
 
     from lerobot.configs.policies import PreTrainedConfig
@@ -57,7 +59,12 @@ def load_policy(path: Path, overrides: dict[str, object] | None = None):
 
     config = PreTrainedConfig.from_pretrained(path)
     if overrides:
-        config = dataclasses.replace(config, **overrides)  # re-runs the config's own checks
+        try:
+            config = dataclasses.replace(config, **overrides)  # re-runs the config's own checks
+        except ValueError as error:
+            if command is None:
+                raise
+            raise SystemExit(f"lerobot-hdpl {command}: {error}") from None
     config.device = "cpu"
     policy = get_policy_class(config.type).from_pretrained(path, config=config)
     policy.eval()

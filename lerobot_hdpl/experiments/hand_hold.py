@@ -224,10 +224,7 @@ def run(args: argparse.Namespace) -> int:
     what = {"hand": args.hand, "from_step": args.from_step, "steps": args.steps, "push_to_touch": args.push_to_touch}
     torch.set_num_threads(1)  # batch-1 steps of these small models run fastest on one thread
     overrides = filter_weight_overrides(args)
-    try:
-        policy, pre, post = load_policy(args.policy, overrides)
-    except ValueError as error:  # a filter weight the config refuses
-        raise SystemExit(f"lerobot-hdpl hold: {error}") from None
+    policy, pre, post = load_policy(args.policy, overrides, command="hold")
     rows, panels = [], []
     for seed in tqdm(args.seeds, desc=describe(what), unit="seed"):
         hold = replace(planned)  # a fresh one per seed: held where this episode's hand is, or pushed until it touches

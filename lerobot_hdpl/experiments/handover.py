@@ -200,10 +200,7 @@ def run(args: argparse.Namespace) -> int:
     # runs' floating point the same from machine to machine of the same CPU kind.
     torch.set_num_threads(1)
     overrides = filter_weight_overrides(args)
-    try:
-        policy, pre, post = load_policy(args.policy, overrides)
-    except ValueError as error:  # a filter weight the config refuses
-        raise SystemExit(f"lerobot-hdpl handover: {error}") from None
+    policy, pre, post = load_policy(args.policy, overrides, command="handover")
     drive = policy_driver(policy, pre, post)
     ease_grip, why = demonstrator_ease_grip(args.ease_grip, args.policy)
     print(f"[handover] demonstrator: {'eases its squeeze before letting go' if ease_grip else 'firm grip to the release'}"
