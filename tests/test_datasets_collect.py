@@ -549,3 +549,14 @@ def test_a_placement_jitter_is_recorded_reaches_the_sim_and_is_checked(tmp_path,
         assert collect.run(_args("--robot", "tomm", "--root", str(tmp_path / "bad"), "--placement-jitter-mm", bad)) == 2
         assert "--placement-jitter-mm: position_jitter_m must be within 0..0.05 m" in capsys.readouterr().err
         assert not (tmp_path / "bad").exists()  # refused before anything was recorded
+
+
+def test_the_protocol_record_of_default_flags_is_the_record_defaults():
+    # a field the record writes but RECORD_DEFAULTS lacks would make every older folder refuse a resume
+    record = collect.demonstrator_record(dict(collect.DEMONSTRATION_DEFAULTS))
+    assert set(record) <= set(collect.RECORD_DEFAULTS)
+    assert record == {name: collect.RECORD_DEFAULTS[name] for name in record}
+    asked = collect.demonstrator_record({**collect.DEMONSTRATION_DEFAULTS, "placement_jitter_mm": 15.0,
+                                         "squeeze_depth_mm": [30.0, 40.0], "command_noise": 0.02})
+    assert asked["placement_jitter_m"] == 0.015 and asked["squeeze_depth_m"] == [0.03, 0.04]
+    assert asked["command_noise"] == 0.02 and "position_jitter_m" not in asked

@@ -150,11 +150,10 @@ def recorded_setting(root: Path, key: str) -> object | None:
     return None if record is None else record.get(key)
 
 
-def metres(value_mm: float | None, default_m: float | None = None) -> float | None:
+def metres(value_mm: float | None) -> float | None:
     """A `--...-mm` flag's value in metres (`--eased-grip-depth-mm`, `--placement-jitter-mm`,
-    `--squeeze-overpress-mm`);
-    `default_m` where it was not given (the `RECORD_DEFAULTS` value: what the recording then uses)."""
-    return default_m if value_mm is None else value_mm / 1000
+    `--squeeze-overpress-mm`); None where it was not given."""
+    return None if value_mm is None else value_mm / 1000
 
 
 def squeeze_depth_m(values_mm) -> list[float] | None:
@@ -287,6 +286,21 @@ def demonstrator_env_kwargs(options: dict[str, object]) -> dict[str, object]:
                 position_jitter_m=metres(options["placement_jitter_mm"]),
                 squeeze_depth_m=squeeze_depth_m(options["squeeze_depth_mm"]),
                 stay_after_release=bool(options["stay_after_release"]))
+
+
+RECORDED_AS = {"position_jitter_m": "placement_jitter_m"}
+"""The sim's settings that the protocol record names otherwise (after collect's flag)."""
+
+
+def demonstrator_record(options: dict[str, object]) -> dict[str, object]:
+    """The demonstrator's settings as the protocol record (`meta/hdpl_protocol.json`) keeps them: the
+    sim's (`demonstrator_env_kwargs`) and the DART noise, a length not asked for as the value the
+    recording then uses (`RECORD_DEFAULTS`), so that a resume asking for it by value matches."""
+    fields: dict[str, object] = {"command_noise": options["command_noise"]}
+    for name, value in demonstrator_env_kwargs(options).items():
+        name = RECORDED_AS.get(name, name)
+        fields[name] = RECORD_DEFAULTS[name] if value is None else value
+    return fields
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -474,17 +488,9 @@ def _open_dataset(args, protocol: Protocol, repo_id: str, root: Path, robot, obj
     sidecar = root / "meta" / PROTOCOL_FILE
     expected = {"robot": protocol.family, "robot_type": protocol.robot_type, "seed": args.seed,
                 "storage": args.storage, "repo_id": repo_id, "fps": FPS,
-                "frames_per_episode": protocol.frames, "objects": objects, "command_noise": args.command_noise,
-                "ease_grip": args.ease_grip,
-                "eased_grip_depth_m": metres(args.eased_grip_depth_mm, RECORD_DEFAULTS["eased_grip_depth_m"]),
-                "guarded_close": args.guarded_close,
-                "close_hesitation_steps": args.close_hesitation_steps,
-                "squeeze_by_force": args.squeeze_by_force,
-                "squeeze_overpress_m": metres(args.squeeze_overpress_mm, RECORD_DEFAULTS["squeeze_overpress_m"]),
-                "placement_jitter_m": metres(args.placement_jitter_mm, RECORD_DEFAULTS["placement_jitter_m"]),
-                "demos_per_condition": protocol.demos_per_condition,
-                "squeeze_depth_m": squeeze_depth_m(args.squeeze_depth_mm),
-                "stay_after_release": args.stay_after_release}
+                "frames_per_episode": protocol.frames, "objects": objects,
+                **demonstrator_record(demonstration_options(args)),
+                "demos_per_condition": protocol.demos_per_condition}
     existing = describe_existing(root)
     if existing is None:
         if root.exists():
