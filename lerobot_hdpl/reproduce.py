@@ -11,7 +11,9 @@
    comparison of all policies run so far (parameters, training time, latency, success),
 5. draws Figs. 5-8, the hands' lift heights and the box's sideways drift (with a push test) from
    the hierarchical checkpoint (`lerobot-hdpl figures`; Fig. 8 when the run has single_sarnn too),
-6. with `--learning-curve`, evaluates every saved SARNN checkpoint the same way (success vs steps).
+6. with `--learning-curve`, evaluates every saved SARNN checkpoint the same way (success vs steps),
+7. with `--validation-trials N`, evaluates every saved SARNN checkpoint on N trials per condition of
+   seeds of their own first, and makes the tables and figures from the best save instead of the last.
 
 Every step is resumable: a finished dataset, training or evaluation is not redone. Asking a finished
 folder for more training steps continues its runs, and redoes what was made from the older saves.
@@ -43,7 +45,7 @@ from lerobot_hdpl.datasets.validation import recorded_episodes
 from lerobot_hdpl.experiments.baselines import BASELINE_POLICIES, baseline_train_arguments
 from lerobot_hdpl.experiments.budgets import BUDGETS, SARNN_FIELD_OVERRIDES, Budget
 from lerobot_hdpl.experiments.comparison import cached_profile, comparison_rows, write_comparison
-from lerobot_hdpl.experiments.learning_curve import evaluate_curve, write_learning_curve
+from lerobot_hdpl.experiments.learning_curve import evaluate_curve, pick_save, saved_checkpoints, write_learning_curve
 from lerobot_hdpl.experiments.pipeline import (
     DONE_MARKER,
     RecipeMismatch,
@@ -69,6 +71,10 @@ TABLE_NAMES = {"tomm": "table1_tomm", "airec": "table2_airec"}
 # anneal to the final temperature takes; the rest trains at the final one, as inference runs.
 ANNEAL_HOLD_FRACTION = 0.35
 ANNEAL_FRACTION = 0.2
+VALIDATION_SEED_OFFSET = 100_000
+"""--validation-trials run from --seed plus this: seeds that no table, learning curve or 50-trial check uses."""
+PICKED_SAVE_DIR = "picked_save"
+"""With --validation-trials, the tables, comparison and figures of the picked saves go into this subfolder."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -139,6 +145,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="do not stream lerobot-train / lerobot-eval output")
     parser.add_argument("--learning-curve", action="store_true",
                         help="also evaluate every saved SARNN checkpoint the same way: learning_curve_<robot>.png/.json")
+    parser.add_argument("--validation-trials", type=int, default=None,
+                        help="pick each SARNN policy's save on this many trials per condition from seeds of their own "
+                             f"(--seed + {VALIDATION_SEED_OFFSET}), then make the tables, comparison and figures from "
+                             f"it, into <report folder>/{PICKED_SAVE_DIR}/ (default: the last save)")
     parser.add_argument("--jobs", type=int, default=None,
                         help="policies trained at once, the cores split between them (default: one per core, "
                              "at most one per policy)")
@@ -184,7 +194,8 @@ def train_arguments(robot: str, budget: Budget) -> list[str]:
 def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] | list[str] = POLICIES, seed: int = 1000,
               eval_batch_size: int = 1, quiet: bool = False, jobs: int | None = None,
               learning_curve: bool = False, sarnn_overrides: dict[str, object] | None = None,
-              demonstrations: dict[str, object] | None = None, train_seed: int | None = None) -> list[ConditionResult]:
+              demonstrations: dict[str, object] | None = None, train_seed: int | None = None,
+              validation_trials: int | None = None) -> list[ConditionResult]:
     """Run the whole experiment for one robot; returns one result per (policy, condition).
 
     `sarnn_overrides` are inference settings of the two SARNN policies (`measured_input_weight`,
@@ -198,6 +209,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     settings.
     `train_seed` seeds the trainings alone (None: `seed`, which also seeds the recording and the
     trials), so that one dataset and one set of trials can meet several trainings.
+    `validation_trials` (per condition, from seed + VALIDATION_SEED_OFFSET) pick each SARNN policy's save
+    (`learning_curve.pick_save`) that the tables, comparison and figures, in `<report>/picked_save/`, are
+    made from; the choice and every save's counts go to `<report>/validation/validation_<robot>.json`.
     """
     out = out / robot
     train_seed = seed if train_seed is None else train_seed
@@ -293,6 +307,28 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     report_dir = out / variant if variant else out
     key_suffix = f".{variant}" if variant else ""  # run.json keeps such a run's times beside the default's
 
+    # With validation trials each SARNN policy's save is picked on seeds of their own, and what is made
+    # from the picked saves goes into a subfolder: the last saves' tables stay as they were.
+    curve_dir = report_dir
+    picked: dict[str, int] = {}
+    if validation_trials and any(p in POLICIES for p in policies):
+        validation_seed = seed + VALIDATION_SEED_OFFSET
+        points = []
+        for policy in (p for p in policies if p in POLICIES):
+            mine = evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], validation_trials,
+                                  validation_seed, report_dir / "validation", [], quiet=quiet,
+                                  policy_overrides=sarnn_overrides, label=f"validation ({validation_trials} trials)")
+            best = pick_save(mine)
+            picked[policy] = best.step
+            checkpoints[policy] = dict(saved_checkpoints(out / "train" / policy))[best.step]
+            points += mine
+            print(f"[reproduce] {robot}: {policy} picks its step-{best.step} save, {best.successes} of {best.trials} "
+                  f"validation trials (seeds from {validation_seed})", flush=True)
+        write_learning_curve(robot, points, report_dir / "validation", stem="validation", picked=picked,
+                             what=f"validation success (seeds from {validation_seed})")
+        report_dir = report_dir / PICKED_SAVE_DIR
+        key_suffix += f".{PICKED_SAVE_DIR}"
+
     def eval_dir(policy: str) -> Path:
         return (report_dir if policy in POLICIES else out) / "eval" / policy
 
@@ -306,19 +342,23 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             print(f"[reproduce] {robot}: evaluating {policy} on {task}, {budget.trials} trials", flush=True)
             result = evaluate(checkpoints[policy], robot, policy, task, budget.trials, seed, eval_dir(policy) / task,
                               batch_size=eval_batch_size, quiet=quiet, policy_overrides=overrides)
-            timed(f"eval_{policy}_{task}{key_suffix if overrides else ''}_s", done_before, start)
+            timed(f"eval_{policy}_{task}{key_suffix if policy in POLICIES else ''}_s", done_before, start)
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
     note = ("The SARNN policies were evaluated with "
             + ", ".join(f"`--policy.{k}={v}`" for k, v in override_flags.items()) + ".") if variant else ""
+    if picked:
+        note += ((" " if note else "") + f"Saves picked on {validation_trials} validation trials per condition "
+                 f"(seeds from {seed + VALIDATION_SEED_OFFSET}): "
+                 + ", ".join(f"{policy} step {step}" for policy, step in picked.items()) + ".")
     md_path, json_path = write_tables(results, report_dir, TABLE_NAMES[robot], note=note)
     if learning_curve:  # the SARNN runs keep every save; the baselines only their last
         points = [point for policy in policies if policy in POLICIES
                   for point in evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], budget.trials,
-                                              seed, report_dir / "curve", results, quiet=quiet,
-                                              policy_overrides=sarnn_overrides)]
-        print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, report_dir)))}")
+                                              seed, curve_dir / "curve", results, quiet=quiet,
+                                              policy_overrides=sarnn_overrides, final_checkpoint=checkpoints[policy])]
+        print(f"[reproduce] learning curve: {' '.join(map(str, write_learning_curve(robot, points, curve_dir)))}")
     print(f"[reproduce] {robot}: timing select_action of each policy over one closed-loop episode", flush=True)
     profiles = {policy: cached_profile(checkpoints[policy], policy, robot, UNTAUGHT_TASK[robot], seed,
                                        out / "eval" / policy / "profile.json") for policy in policies}
@@ -333,7 +373,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     run_policies = list(dict.fromkeys([*previous_run.get("policies", []), *policies]))
     record_run({"robot": robot, "budget": budget.__dict__, "seed": seed, "train_seed": train_seed,
                 **DEMONSTRATION_DEFAULTS, **demonstrations, "demos_per_condition": protocol.demos_per_condition,
-                "policies": run_policies})
+                "policies": run_policies,
+                **({"validation_trials": validation_trials, "picked_saves": picked} if picked else {})})
     print(markdown_table(results))
     print(comparison_md.read_text())
     print(f"[reproduce] tables: {md_path} {json_path} {comparison_md}")
@@ -415,6 +456,9 @@ def run(args: argparse.Namespace) -> int:
         protocol_for(args.robot, args.demos_per_condition)  # refused before anything is recorded
     except ValueError as error:
         raise SystemExit(f"lerobot-hdpl reproduce: {error}") from None
+    if args.validation_trials is not None and not 1 <= args.validation_trials <= VALIDATION_SEED_OFFSET:
+        raise SystemExit(f"lerobot-hdpl reproduce: --validation-trials must be from 1 to {VALIDATION_SEED_OFFSET} "
+                         f"(its seeds start {VALIDATION_SEED_OFFSET} above the table's), got {args.validation_trials}")
     try:
         squeeze_depth_m(args.squeeze_depth_mm)  # likewise
     except ValueError as error:
@@ -423,7 +467,7 @@ def run(args: argparse.Namespace) -> int:
         reproduce(args.robot, budget, args.out, policies=args.policies, seed=args.seed,
                   eval_batch_size=args.eval_batch_size, quiet=args.quiet, jobs=args.jobs, learning_curve=args.learning_curve,
                   sarnn_overrides=sarnn_eval_overrides(args), demonstrations=demonstration_options(args),
-                  train_seed=args.train_seed)
+                  train_seed=args.train_seed, validation_trials=args.validation_trials)
     except RecipeMismatch as err:
         print(f"lerobot-hdpl reproduce: {err}", file=sys.stderr)
         return 2

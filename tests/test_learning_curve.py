@@ -5,7 +5,9 @@ import json
 import numpy as np
 
 import lerobot_hdpl.experiments.learning_curve as learning_curve
-from lerobot_hdpl.experiments.learning_curve import CurvePoint, curve_chart, evaluate_curve, write_learning_curve
+import pytest
+
+from lerobot_hdpl.experiments.learning_curve import CurvePoint, curve_chart, evaluate_curve, pick_save, write_learning_curve
 from lerobot_hdpl.experiments.plots import PALETTE
 from lerobot_hdpl.experiments.tables import ConditionResult
 
@@ -44,6 +46,34 @@ def test_every_save_is_evaluated_on_every_condition_and_the_final_one_reuses_the
     json_path, png_path = write_learning_curve("airec", points, tmp_path)
     assert [p["successes"] for p in json.loads(json_path.read_text())["points"]] == [0, 2, 4, 16]
     assert png_path.stat().st_size > 0
+
+
+def test_the_table_is_reused_for_the_save_it_was_made_from_and_no_table_means_every_save_is_evaluated(
+        tmp_path, monkeypatch):
+    run = _run(tmp_path, (2, 4), last=4)
+    evaluated = []
+
+    def fake_evaluate(checkpoint, robot, policy, task, trials, seed, output_dir, quiet=False, policy_overrides=None):
+        evaluated.append(checkpoint.parent.name)
+        return ConditionResult(robot, policy, task, ["fail"] * trials)
+
+    monkeypatch.setattr(learning_curve, "evaluate", fake_evaluate)
+    table = [ConditionResult("airec", "hierarchical_sarnn", "blue", ["success"] * 3)]
+    # A table made from the step-2 save (a picked one): that save reuses it, the last one is evaluated.
+    points = evaluate_curve("hierarchical_sarnn", "airec", run, ("blue",), 3, 1000, tmp_path / "curve", table,
+                            final_checkpoint=run / "checkpoints" / "000002" / "pretrained_model")
+    assert evaluated == ["000004"] and [p.successes for p in points] == [3, 0]
+    evaluated.clear()
+    points = evaluate_curve("hierarchical_sarnn", "airec", run, ("blue",), 3, 1000, tmp_path / "validation", [])
+    assert evaluated == ["000002", "000004"] and [p.trials for p in points] == [3, 3]
+
+
+def test_the_picked_save_has_the_most_successes_and_a_tie_goes_to_the_later_save():
+    points = [CurvePoint("hierarchical_sarnn", s, {}, k, 40) for s, k in ((500, 12), (1000, 31), (1500, 31), (2000, 19))]
+    assert pick_save(points).step == 1500
+    assert pick_save(points[:2] + points[3:]).step == 1000  # the best is not the last
+    with pytest.raises(ValueError, match="no saved checkpoint"):
+        pick_save([])
 
 
 def test_chart_draws_the_better_policy_higher():

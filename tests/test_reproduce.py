@@ -478,6 +478,58 @@ def test_the_filter_weights_reach_the_sarnn_evaluations_only_and_are_noted_in_th
             reproduce.run(parser.parse_args(["--robot", "airec", flag, str(bad)]))
 
 
+def test_validation_trials_pick_the_save_the_tables_are_made_from_on_seeds_of_their_own(tmp_path, monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+    from lerobot_hdpl.experiments import learning_curve
+    from lerobot_hdpl.experiments.tables import ConditionResult
+
+    class Evaluated(Exception):
+        """Raised where the run goes on to time and draw the policies: not this test's business."""
+
+    def fake_train(policy, repo_id, root, output_dir, **kw):
+        for step in (2, 4):  # the quick budget's saves; the earlier one does better on the validation seeds
+            (output_dir / "checkpoints" / f"{step:06d}" / "pretrained_model").mkdir(parents=True, exist_ok=True)
+        if not (output_dir / "checkpoints" / "last").exists():
+            (output_dir / "checkpoints" / "last").symlink_to("000004")
+        return output_dir / "checkpoints" / "last" / "pretrained_model"
+
+    evaluations = []
+
+    def fake_evaluate(checkpoint, robot, policy, task, trials, seed, out_dir, policy_overrides=None, **kw):
+        step = int(checkpoint.resolve().parent.name)
+        evaluations.append((step, trials, seed, out_dir.relative_to(tmp_path / "airec").parts))
+        successes = trials if step == 2 else 0
+        return ConditionResult(robot, policy, task, ["success"] * successes + ["fail"] * (trials - successes))
+
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)  # the dataset's collect
+    monkeypatch.setattr(reproduce, "train", fake_train)
+    monkeypatch.setattr(reproduce, "evaluate", fake_evaluate)
+    monkeypatch.setattr(learning_curve, "evaluate", fake_evaluate)
+    monkeypatch.setattr(reproduce, "cached_profile", lambda *a, **kw: (_ for _ in ()).throw(Evaluated()))
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    with pytest.raises(Evaluated):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--policies",
+                                         "hierarchical_sarnn", "--validation-trials", "3", "--seed", "7"]))
+    tasks = reproduce.TEST_TASKS["airec"]
+    validation_seed = 7 + reproduce.VALIDATION_SEED_OFFSET
+    assert evaluations[:2 * len(tasks)] == [(step, 3, validation_seed, ("validation", "hierarchical_sarnn", f"{step:06d}", t))
+                                            for step in (2, 4) for t in tasks]
+    # The table: the picked step-2 save, on the table's own trials and seed, into a folder of its own.
+    assert evaluations[2 * len(tasks):] == [(2, 2, 7, (reproduce.PICKED_SAVE_DIR, "eval", "hierarchical_sarnn", t))
+                                            for t in tasks]
+    validation = json.loads((tmp_path / "airec" / "validation" / "validation_airec.json").read_text())
+    assert validation["picked"] == {"hierarchical_sarnn": 2}
+    assert [p["successes"] for p in validation["points"]] == [3 * len(tasks), 0]
+    table = (tmp_path / "airec" / reproduce.PICKED_SAVE_DIR / "table2_airec.md").read_text()
+    assert f"seeds from {validation_seed}): hierarchical_sarnn step 2." in table
+    assert not (tmp_path / "airec" / "table2_airec.md").exists()  # the last save's table is not overwritten
+    with pytest.raises(SystemExit, match=r"--validation-trials must be from 1 to 100000.*got 0"):
+        reproduce.run(parser.parse_args(["--robot", "airec", "--validation-trials", "0"]))
+
+
 def test_a_run_trained_with_other_settings_is_refused_not_reused_or_continued(tmp_path, monkeypatch):
     import lerobot_hdpl.experiments.pipeline as pipeline
     from lerobot_hdpl import reproduce

@@ -4,6 +4,9 @@ The training loss of both SARNN policies flattens long before they succeed in cl
 loss says little about how far a run is from lifting the box. This evaluates each intermediate
 save with the same `lerobot-eval`, conditions, trials and seed as the run's table, and writes
 `learning_curve_<robot>.json` / `.png`: success over all conditions against training steps.
+
+The same evaluation on trials of their own (seeds no table uses) picks the save the tables are made
+from (`reproduce --validation-trials`): which save is best moves from run to run.
 """
 
 from __future__ import annotations
@@ -41,16 +44,19 @@ def saved_checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
 
 def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...], trials: int, seed: int,
                    out_dir: Path, final: list[ConditionResult], quiet: bool = False,
-                   policy_overrides: dict[str, object] | None = None) -> list[CurvePoint]:
+                   policy_overrides: dict[str, object] | None = None, final_checkpoint: Path | None = None,
+                   label: str = "learning curve") -> list[CurvePoint]:
     """Evaluate each save of `run_dir` on `tasks` (resumable, with `policy_overrides` as lerobot-eval
-    flags); the final save reuses `final`."""
-    final_id = checkpoint_id(run_dir / "checkpoints" / "last" / "pretrained_model")
+    flags). `final` are the table's results, of `final_checkpoint` (default: the run's last save),
+    reused for that save; `label` names the evaluations in the progress lines."""
+    final_id = checkpoint_id(final_checkpoint or run_dir / "checkpoints" / "last" / "pretrained_model")
+    table_rows = [r for r in final if r.policy == policy]
     points = []
     for step, pretrained in saved_checkpoints(run_dir):
-        if checkpoint_id(pretrained) == final_id:
-            results = [r for r in final if r.policy == policy]  # the run's table: evaluated already
+        if table_rows and checkpoint_id(pretrained) == final_id:
+            results = table_rows  # the run's table: evaluated already
         else:
-            print(f"[reproduce] {robot}: learning curve, {policy} at step {step}", flush=True)
+            print(f"[reproduce] {robot}: {label}, {policy} at step {step}", flush=True)
             results = [evaluate(pretrained, robot, policy, task, trials, seed, out_dir / policy / f"{step:06d}" / task,
                                 quiet=quiet, policy_overrides=policy_overrides) for task in tasks]
         points.append(CurvePoint(policy, step, {r.task: r.counts() for r in results},
@@ -58,7 +64,15 @@ def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...
     return points
 
 
-def curve_chart(robot: str, points: list[CurvePoint]):
+def pick_save(points: list[CurvePoint]) -> CurvePoint:
+    """The save with the most successes over all conditions; a tie goes to the later save, trained
+    longer and at a lower learning rate."""
+    if not points:
+        raise ValueError("no saved checkpoint to pick from")
+    return max(points, key=lambda p: (p.successes, p.step))
+
+
+def curve_chart(robot: str, points: list[CurvePoint], what: str = "closed-loop success"):
     """RGB image: success rate over all conditions against training steps, one line per policy."""
     from lerobot_hdpl.experiments.plots import GREY, PALETTE, line_plot
 
@@ -71,15 +85,19 @@ def curve_chart(robot: str, points: list[CurvePoint]):
     steps = np.array([p.step for p in points], float)
     goal_x = np.linspace(steps.min(), steps.max(), 41)  # enough segments to be drawn dashed
     series.append((goal_x, np.full(goal_x.shape, GOAL_SUCCESS), f"goal {GOAL_SUCCESS:.0%}", GREY, True))
-    return line_plot(series, f"{robot}: closed-loop success, all conditions", xlabel="training step",
+    return line_plot(series, f"{robot}: {what}, all conditions", xlabel="training step",
                      y_range=(0.0, 1.0))
 
 
-def write_learning_curve(robot: str, points: list[CurvePoint], out_dir: Path) -> tuple[Path, Path]:
-    """Write `learning_curve_<robot>.json` and `.png` under out_dir."""
+def write_learning_curve(robot: str, points: list[CurvePoint], out_dir: Path, stem: str = "learning_curve",
+                         picked: dict[str, int] | None = None, what: str = "closed-loop success") -> tuple[Path, Path]:
+    """Write `<stem>_<robot>.json` and `.png` under out_dir; `picked`, the step of the save picked per
+    policy, goes into the JSON."""
     from lerobot_hdpl.experiments.plots import save_png
 
-    json_path, png_path = out_dir / f"learning_curve_{robot}.json", out_dir / f"learning_curve_{robot}.png"
-    json_path.write_text(json.dumps({"robot": robot, "points": [p.__dict__ for p in points]}, indent=2))
-    save_png(png_path, curve_chart(robot, points))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    json_path, png_path = out_dir / f"{stem}_{robot}.json", out_dir / f"{stem}_{robot}.png"
+    record = {"robot": robot, "points": [p.__dict__ for p in points]} | ({"picked": picked} if picked else {})
+    json_path.write_text(json.dumps(record, indent=2))
+    save_png(png_path, curve_chart(robot, points, what))
     return json_path, png_path
