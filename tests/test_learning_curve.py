@@ -68,10 +68,16 @@ def test_the_table_is_reused_for_the_save_it_was_made_from_and_no_table_means_ev
     assert evaluated == ["000002", "000004"] and [p.trials for p in points] == [3, 3]
 
 
-def test_the_picked_save_has_the_most_successes_and_a_tie_goes_to_the_later_save():
-    points = [CurvePoint("hierarchical_sarnn", s, {}, k, 40) for s, k in ((500, 12), (1000, 31), (1500, 31), (2000, 19))]
-    assert pick_save(points).step == 1500
-    assert pick_save(points[:2] + points[3:]).step == 1000  # the best is not the last
+def test_the_picked_save_does_best_on_its_worst_condition_then_overall_then_is_the_later_one():
+    def point(step, *successes):
+        counts = {task: {"success": k, "fall": 0, "fail": 10 - k} for task, k in zip(("blue", "white"), successes)}
+        return CurvePoint("hierarchical_sarnn", step, counts, sum(successes), 10 * len(successes))
+
+    # Seed 1000's stay-after-release run on its validation trials (two of its conditions): a tie in all,
+    # but the last save never lifts one box.
+    assert pick_save([point(1500, 7, 2), point(2000, 0, 9)]).step == 1500
+    assert pick_save([point(1000, 3, 8), point(1500, 3, 9), point(2000, 10, 2)]).step == 1500  # then overall
+    assert pick_save([point(500, 4, 6), point(1000, 6, 4), point(1500, 0, 0)]).step == 1000  # then the later
     with pytest.raises(ValueError, match="no saved checkpoint"):
         pick_save([])
 

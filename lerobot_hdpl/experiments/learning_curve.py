@@ -64,12 +64,18 @@ def evaluate_curve(policy: str, robot: str, run_dir: Path, tasks: tuple[str, ...
     return points
 
 
+def worst_condition_successes(point: CurvePoint) -> int:
+    """Successes of the condition the save does worst on (0 with no conditions)."""
+    return min((counts["success"] for counts in point.counts.values()), default=0)
+
+
 def pick_save(points: list[CurvePoint]) -> CurvePoint:
-    """The save with the most successes over all conditions; a tie goes to the later save, trained
-    longer and at a lower learning rate."""
+    """The save whose worst condition does best, since the goal is a success rate on every condition;
+    among those, the most successes over all conditions; then the later save, trained longer and at a
+    lower learning rate."""
     if not points:
         raise ValueError("no saved checkpoint to pick from")
-    return max(points, key=lambda p: (p.successes, p.step))
+    return max(points, key=lambda p: (worst_condition_successes(p), p.successes, p.step))
 
 
 def curve_chart(robot: str, points: list[CurvePoint], what: str = "closed-loop success"):
