@@ -154,6 +154,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "at most one per policy)")
 
 
+def inherited_threads() -> int | None:
+    """The OpenMP threads a training started from here gets when reproduce sets none: this process's
+    OMP_NUM_THREADS, or None (torch's default, the machine's cores)."""
+    value = os.environ.get("OMP_NUM_THREADS", "")
+    return int(value) if value.isdigit() else None
+
+
 def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
     """The training settings both SARNN policies share that do not depend on the step count, keyed as
     in lerobot-train's saved config: a finished run trained with other ones is not reused."""
@@ -223,6 +230,10 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
     # Per policy, the step its recorded training time counts from, where that is not 0; a reused or
     # continued run keeps what was recorded for it, as its time does.
     timed_from_step: dict[str, int] = dict(previous_run.get("train_timed_from_step", {}))
+    # Per policy, the torch threads its training ran on (None: torch's default, the machine's cores):
+    # one thread against two parts two trainings of the same seed within 20 steps, so a run is
+    # repeated by its seed and this together.
+    train_threads: dict[str, int | None] = dict(previous_run.get("train_threads", {}))
 
     run_record = out / "run.json"
     record_lock = threading.Lock()  # parallel trainings time themselves (and run.json) from their own threads
@@ -232,7 +243,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         with record_lock:
             record = settings if settings is not None else (
                 json.loads(run_record.read_text()) if run_record.exists() else {})
-            record = record | {"timings_s": previous | timings, "train_timed_from_step": timed_from_step}
+            record = record | {"timings_s": previous | timings, "train_timed_from_step": timed_from_step,
+                               "train_threads": train_threads}
             run_record.parent.mkdir(parents=True, exist_ok=True)
             run_record.write_text(json.dumps(record, indent=2))
 
@@ -269,6 +281,9 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
         # An interrupted run resumes from its last save, and the time before that save died with the
         # process that spent it: the recorded time then covers the steps from that save on.
+        if not done_before:
+            with record_lock:
+                train_threads[policy] = threads if threads is not None else inherited_threads()
         if not (done_before or continued):
             step = interrupted_at_step(out / "train" / policy)
             with record_lock:  # the other training's thread may be writing run.json from it

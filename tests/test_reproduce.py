@@ -710,6 +710,34 @@ def test_a_run_killed_in_training_keeps_its_collect_time_for_the_resumed_run(tmp
     assert json.loads((tmp_path / "airec" / "run.json").read_text())["timings_s"]["collect_s"] == recorded
 
 
+def test_run_json_records_the_threads_each_training_ran_on(tmp_path, monkeypatch):
+    import argparse
+
+    from lerobot_hdpl import reproduce
+
+    class Trained(Exception):
+        """Raised at the first evaluation: the trainings are recorded by then."""
+
+    monkeypatch.setattr(reproduce, "run_logged", lambda *a, **kw: None)  # the dataset's collect
+    monkeypatch.setattr(reproduce, "train", lambda policy, *a, **kw: tmp_path / policy / "pretrained_model")
+    monkeypatch.setattr(reproduce, "evaluate", lambda *a, **kw: (_ for _ in ()).throw(Trained()))
+    monkeypatch.setattr(reproduce.os, "cpu_count", lambda: 2)
+    parser = argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    record = tmp_path / "airec" / "run.json"
+    for jobs, omp, expected in (("2", None, {"hierarchical_sarnn": 1, "single_sarnn": 1}),  # one core each
+                                ("1", None, {"hierarchical_sarnn": None, "single_sarnn": None}),  # torch's default
+                                ("1", "1", {"hierarchical_sarnn": 1, "single_sarnn": 1})):  # the caller's
+        if omp is None:
+            monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+        else:
+            monkeypatch.setenv("OMP_NUM_THREADS", omp)
+        record.unlink(missing_ok=True)
+        with pytest.raises(Trained):
+            reproduce.run(parser.parse_args(["--robot", "airec", "--quick", "--out", str(tmp_path), "--jobs", jobs]))
+        assert json.loads(record.read_text())["train_threads"] == expected
+
+
 def test_a_training_seed_of_its_own_trains_from_it_on_the_data_of_the_run_seed(tmp_path, monkeypatch):
     import argparse
 
