@@ -57,6 +57,7 @@ from lerobot_hdpl.experiments.pipeline import (
     interrupted_at_step,
     made_from,
     run_logged,
+    subprocess_threads,
     train,
     training_finished,
 )
@@ -152,13 +153,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=None,
                         help="policies trained at once, the cores split between them (default: one per core, "
                              "at most one per policy)")
-
-
-def inherited_threads() -> int | None:
-    """The OpenMP threads a training started from here gets when reproduce sets none: this process's
-    OMP_NUM_THREADS, or None (torch's default, the machine's cores)."""
-    value = os.environ.get("OMP_NUM_THREADS", "")
-    return int(value) if value.isdigit() else None
 
 
 def sarnn_recipe(robot: str, budget: Budget) -> dict[str, object]:
@@ -283,7 +277,7 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         # process that spent it: the recorded time then covers the steps from that save on.
         if not done_before:
             with record_lock:
-                train_threads[policy] = threads if threads is not None else inherited_threads()
+                train_threads[policy] = subprocess_threads(threads)
         if not (done_before or continued):
             step = interrupted_at_step(out / "train" / policy)
             with record_lock:  # the other training's thread may be writing run.json from it

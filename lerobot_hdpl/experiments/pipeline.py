@@ -40,6 +40,15 @@ PROGRESS_MARK = "step:"
 """lerobot-train's periodic log lines contain this; a run that shares the terminal echoes only them."""
 
 
+def subprocess_threads(threads: int | None) -> int | None:
+    """The OpenMP threads `run_logged(..., threads=threads)` gives its subprocess: `threads`, else this
+    process's OMP_NUM_THREADS, else None (torch's default, the machine's cores)."""
+    if threads is not None:
+        return threads
+    value = os.environ.get("OMP_NUM_THREADS", "")
+    return int(value) if value.isdigit() else None
+
+
 def run_logged(cmd: Sequence[str], log_path: Path, quiet: bool = False, echo_prefix: str | None = None,
                threads: int | None = None) -> None:
     """Run `cmd`, streaming its output to `log_path` and to the terminal (unless quiet).
