@@ -273,11 +273,11 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
         # A finished run asked for more steps continues: its time is what it took before plus now.
         continued = not done_before and (out / "train" / policy / DONE_MARKER).exists()
         earlier_s = previous.get(f"train_{policy}_s", 0.0) if continued else 0.0
-        # An interrupted run resumes from its last save, and the time before that save died with the
-        # process that spent it: the recorded time then covers the steps from that save on.
         if not done_before:
             with record_lock:
                 train_threads[policy] = subprocess_threads(threads)
+        # An interrupted run resumes from its last save, and the time before that save died with the
+        # process that spent it: the recorded time then covers the steps from that save on.
         if not (done_before or continued):
             step = interrupted_at_step(out / "train" / policy)
             with record_lock:  # the other training's thread may be writing run.json from it
@@ -318,12 +318,14 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
 
     # With validation trials each SARNN policy's save is picked on seeds of their own, and what is made
     # from the picked saves goes into a subfolder: the last saves' tables stay as they were.
+    sarnn_policies = [p for p in policies if p in POLICIES]  # the baselines keep only their last save
     curve_dir = report_dir
     picked: dict[str, int] = {}
-    if validation_trials and any(p in POLICIES for p in policies):
+    picked_note = ""
+    if validation_trials and sarnn_policies:
         validation_seed = seed + VALIDATION_SEED_OFFSET
         points = []
-        for policy in (p for p in policies if p in POLICIES):
+        for policy in sarnn_policies:
             mine = evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], validation_trials,
                                   validation_seed, report_dir / "validation", [], quiet=quiet,
                                   policy_overrides=sarnn_overrides, label=f"validation ({validation_trials} trials)")
@@ -337,6 +339,8 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
                              what=f"validation success (seeds from {validation_seed})")
         report_dir = report_dir / PICKED_SAVE_DIR
         key_suffix += f".{PICKED_SAVE_DIR}"
+        picked_note = (f"Saves picked on {validation_trials} validation trials per condition (seeds from "
+                       f"{validation_seed}): " + ", ".join(f"{p} step {step}" for p, step in picked.items()) + ".")
 
     def eval_dir(policy: str) -> Path:
         return (report_dir if policy in POLICIES else out) / "eval" / policy
@@ -355,15 +359,12 @@ def reproduce(robot: str, budget: Budget, out: Path, policies: tuple[str, ...] |
             results.append(result)
             print(f"[reproduce] {policy} on {task}: {result.counts()}", flush=True)
 
-    note = ("The SARNN policies were evaluated with "
-            + ", ".join(f"`--policy.{k}={v}`" for k, v in override_flags.items()) + ".") if variant else ""
-    if picked:
-        note += ((" " if note else "") + f"Saves picked on {validation_trials} validation trials per condition "
-                 f"(seeds from {seed + VALIDATION_SEED_OFFSET}): "
-                 + ", ".join(f"{policy} step {step}" for policy, step in picked.items()) + ".")
+    filter_note = ("The SARNN policies were evaluated with "
+                   + ", ".join(f"`--policy.{k}={v}`" for k, v in override_flags.items()) + ".") if variant else ""
+    note = " ".join(part for part in (filter_note, picked_note) if part)
     md_path, json_path = write_tables(results, report_dir, TABLE_NAMES[robot], note=note)
-    if learning_curve:  # the SARNN runs keep every save; the baselines only their last
-        points = [point for policy in policies if policy in POLICIES
+    if learning_curve:
+        points = [point for policy in sarnn_policies
                   for point in evaluate_curve(policy, robot, out / "train" / policy, TEST_TASKS[robot], budget.trials,
                                               seed, curve_dir / "curve", results, quiet=quiet,
                                               policy_overrides=sarnn_overrides, final_checkpoint=checkpoints[policy])]

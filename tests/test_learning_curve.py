@@ -3,10 +3,9 @@
 import json
 
 import numpy as np
-
-import lerobot_hdpl.experiments.learning_curve as learning_curve
 import pytest
 
+import lerobot_hdpl.experiments.learning_curve as learning_curve
 from lerobot_hdpl.experiments.learning_curve import CurvePoint, curve_chart, evaluate_curve, pick_save, write_learning_curve
 from lerobot_hdpl.experiments.plots import PALETTE
 from lerobot_hdpl.experiments.tables import ConditionResult
